@@ -178,7 +178,7 @@ def test_scenario_metro_r400():
     assert s.speed == pytest.approx(60 / 3.6)
     assert s.friction.mu == 0.35
     assert (s.contact.normal, s.contact.tangential) == ("hertz", "fastsim")
-    assert (s.run.solver_name, s.run.step) == ("RK44", 2.5e-4)  # the "fast" preset
+    assert (s.run.solver_name, s.run.step) == ("GeneralizedAlpha", 1e-3)  # the "fast" preset
     assert s.run_duration == pytest.approx(300 / (60 / 3.6))
     assert s.material.rail.youngs_modulus == pytest.approx(209e9)  # from the CN60 rail when [material] is absent
     text = s.describe()
@@ -223,7 +223,7 @@ def test_scenario_speed_defaults_to_layout(tmp_path):
                     '[run]\nduration = "2 s"\npreset = "accurate"\n')
     s = load_scenario(path)
     assert s.speed == pytest.approx(56 / 3.6)  # Yang et al. (2022), Table 2
-    assert s.run.step == 1e-4  # the "accurate" preset
+    assert (s.run.solver_name, s.run.step) == ("GeneralizedAlpha", 2.5e-4)  # the "accurate" preset
 
 
 def test_vtsim_path_is_searched_first(tmp_path, monkeypatch):

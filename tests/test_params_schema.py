@@ -104,7 +104,7 @@ def test_run_needs_a_length_and_a_solver():
     with pytest.raises(ParameterError, match="run.preset"):
         build(Run, {"duration": "1 s", "solver": "RK44"}, CTX, "run")
     run = build(Run, {"duration": "1 s", "preset": "fast", "time_step": "2e-4 s"}, CTX, "run")
-    assert (run.solver_name, run.step) == ("RK44", 2e-4)  # an explicit step overrides the preset's
+    assert (run.solver_name, run.step) == ("GeneralizedAlpha", 2e-4)  # an explicit step overrides the preset's
 
 
 def test_drive_on_all_wheelsets():

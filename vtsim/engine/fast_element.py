@@ -26,6 +26,7 @@ import numpy as np
 from vtsim._jit import kernel
 from vtsim.contact import patch_solver as ps
 from vtsim.contact.patch import PatchSet
+from vtsim.contact.kalker import creep_coefficients_patch
 from vtsim.contact.patch_solver import (HERTZ, P_FORCE_X, P_FORCE_Y, P_FRICTION_MEAN, P_NORMAL_FORCE,
                                         P_PEAK_PRESSURE, P_PENETRATION, P_SEMI_AXIS_A, P_SEMI_AXIS_B, P_SPIN_MOMENT,
                                         solve_patch)
@@ -111,18 +112,18 @@ def project_kernel(position, rotation, s_guess, w_body, w_f, trk, trk_p):
     s = s_guess.copy()
     origin = np.empty((nw, 3))
     rot = np.empty((nw, 3, 3))
-    for _ in range(2):
-        big = 0.0
-        for w in range(nw):
+    for w in range(nw):
+        # Newton on (centre - origin(s)) . t_x(s) = 0; the frame is always evaluated at the final s: a frame
+        # kept from the guess would lag the rail's cant and heading by (s - guess) times their rates (in a
+        # transition curve 1.6 urad of roll per mm, 650 N of wheel load on the metro car)
+        for _ in range(4):
             _track_frame(s[w], trk, s0, step, inv_step, n, origin[w], rot[w])
             ds = ((centre[w, 0] - origin[w, 0]) * rot[w, 0, 0] + (centre[w, 1] - origin[w, 1]) * rot[w, 1, 0]
                   + (centre[w, 2] - origin[w, 2]) * rot[w, 2, 0])
             s[w] = s[w] + ds
-            for i in range(3):
-                origin[w, i] = origin[w, i] + ds * rot[w, i, 0]
-            big = max(big, abs(ds))
-        if big < 1e-3:
-            break
+            if abs(ds) < 1e-7:
+                break
+        _track_frame(s[w], trk, s0, step, inv_step, n, origin[w], rot[w])
     return centre, s, origin, rot
 
 
@@ -640,6 +641,286 @@ def generalized_forces_kernel(force, moment, rotation):
             out[6 * b + 3 + i] = (rotation[b, 0, i] * moment[b, 0] + rotation[b, 1, i] * moment[b, 1]
                                   + rotation[b, 2, i] * moment[b, 2])
     return out
+
+
+@kernel
+def track_reference_kernel(out, o_wh, o_rot, nw):
+    """Mean track position of the wheels (m) and their mean track tangent (unit, global) from the flat output of
+    :func:`element_kernel` (offsets of its ``wh`` and ``rot`` blocks)."""
+    s = 0.0
+    tangent = np.zeros(3)
+    for w in range(nw):
+        s += out[o_wh + WH_S * nw + w]
+        for i in range(3):
+            tangent[i] += out[o_rot + 9 * w + 3 * i]
+    norm = math.sqrt(tangent[0] ** 2 + tangent[1] ** 2 + tangent[2] ** 2)
+    for i in range(3):
+        tangent[i] /= norm
+    return s / nw, tangent
+
+
+@kernel
+def drive_kernel(force, velocity, bodies, tangent, gain_mass, v_ref):
+    """Speed-holding drive: ``-gain m (v - v_ref)`` along ``tangent``, shared by ``bodies``, added to ``force``
+    (``v`` the mean speed of the bodies along the tangent)."""
+    nb = bodies.shape[0]
+    v = 0.0
+    for k in range(nb):
+        b = bodies[k]
+        v += velocity[b, 0] * tangent[0] + velocity[b, 1] * tangent[1] + velocity[b, 2] * tangent[2]
+    f = -gain_mass * (v / nb - v_ref) / nb
+    for k in range(nb):
+        b = bodies[k]
+        for i in range(3):
+            force[b, i] += f * tangent[i]
+
+
+@kernel
+def _right_jacobian(x, y, z, J):
+    """Right Jacobian of the rotation vector ``(x, y, z)`` into ``J`` (3, 3): ``R(theta + d) = R(theta)
+    exp([J d]x)``, i.e. the body-frame rotation increment of a change ``d`` of the rotation-vector coordinates
+    (Taylor limits near zero, as in :func:`state_kernel`)."""
+    a2 = x * x + y * y + z * z
+    a = math.sqrt(a2)
+    if a < 1e-6:
+        c1 = 0.5 - a2 / 24.0
+        c2 = 1.0 / 6.0 - a2 / 120.0
+    else:
+        c1 = (1.0 - math.cos(a)) / a2
+        c2 = (a - math.sin(a)) / (a2 * a)
+    # J = I - c1 [t]x + c2 [t]x^2, [t]x^2 = t t^T - a^2 I
+    t = (x, y, z)
+    for i in range(3):
+        for j in range(3):
+            sq = t[i] * t[j] - (a2 if i == j else 0.0)
+            J[i, j] = (1.0 if i == j else 0.0) + c2 * sq
+    J[0, 1] += c1 * z
+    J[0, 2] -= c1 * y
+    J[1, 0] -= c1 * z
+    J[1, 2] += c1 * x
+    J[2, 0] += c1 * y
+    J[2, 1] -= c1 * x
+
+
+@kernel
+def jacobian_kernel(out, position, rotation, omega, q, cf, ci, f_q, f_v, jac):
+    """Jacobian of the wheel–rail generalised forces, added into ``jac`` (6 B, 6 B) as ``-(f_q dQ/dq + f_v
+    dQ/dq_t)`` (the sign and factors of Exudyn's ``jacobianUserFunction``: the derivative of the left-hand side).
+
+    ``out`` is the flat result of :func:`element_kernel` at this state; ``q`` the ODE2 coordinates (position offsets
+    and rotation vectors); ``omega`` the global angular velocities. Per loaded contact slot of wheel body ``b``, with
+    ``a`` the arm from the body centre to the wheel material at the contact, ``n`` the normal, ``u``, ``v`` the
+    tangents and ``V`` the rolling speed:
+
+    * normal contact: stiffness ``k_n n n^T`` on the motion of the contact point along the normal, with
+      ``k_n = 1.5 N / delta`` (exact for Hertz, ``N ~ delta^(3/2)``; the strip models are close to it), and the
+      element's viscous normal damping on the same motion (the spin about the own axle left out: it turns an
+      axisymmetric wheel into itself);
+    * creep forces: Kalker's linear theory, ``(Fx, Fy, Mz) = -C (xi, eta, phi)`` with ``C`` from ``G``, the
+      semi-axes and Kalker's coefficients (Kalker 1967), scaled by the ratio of the model's tangential force to the
+      linear one (the secant in the saturated range) and by the normal-force scale of the damping term, mapped
+      through the kinematics ``xi = u.v_c / V``, ``eta = v.v_c / V``, ``phi = n.omega / V`` onto the body's
+      velocity coordinates (velocity and body-frame angular velocity), and through the rotation of the angular
+      velocity onto its rotation coordinates (the yaw creep stiffness of a rolling wheelset).
+
+    The rotation columns are multiplied by the right Jacobian of the rotation vector (the coordinates are rotation
+    vectors, the kinematics gives body-frame increments). Left out (small against these, or not cheap): the change
+    of the contact geometry (contact angle, position, radius) with the pose, the change of the creep coefficients
+    with the normal force, and the dependence of the creepages on the rolling speed ``V``.
+    """
+    nb = position.shape[0]
+    w_body = _iv(ci, _I_W_BODY)
+    nw = w_body.shape[0]
+    K = N_SLOTS
+    code = _iv(ci, _I_CODE)
+    m = code[2]
+    o_fm, o_wh, o_rot, o_sc, o_vec, o_st, end = output_layout(nb, nw, m)
+    wh = out[o_wh:o_rot].reshape((7, nw))
+    rot = out[o_rot:o_sc].reshape((nw, 3, 3))
+    sc = out[o_sc:o_vec].reshape((_N_SC, nw, K))
+    vec = out[o_vec:o_st].reshape((5, nw, K, 3))
+    scal = _fv(cf, ci, _B_SCAL)
+    damping = scal[1]
+    st = _fv(cf, ci, _B_SETTINGS)
+    G, nu = st[ps.S_G], st[ps.S_NU]
+    t_nodes = _fv(cf, ci, _B_T_NODES)
+    ktab = _fb(cf, ci, _B_KTAB)
+    A = np.zeros((6, 6))      # contact-space velocity (v_c, omega) from the body's (v, omega_body)
+    Aq = np.zeros((6, 6))     # the same from the body's coordinate increments (position, body rotation)
+    E = np.zeros((3, 6))      # creepages times V from contact-space velocity
+    C = np.zeros((3, 3))
+    CE = np.zeros((3, 6))
+    Dc = np.zeros((6, 6))     # contact-space damping (symmetric part included)
+    Kc = np.zeros((6, 6))
+    Kq = np.zeros((6, 6))
+    nA = np.zeros(6)
+    f6 = np.zeros(6)
+    blk_v = np.zeros((6, 6))
+    blk_q = np.zeros((6, 6))
+    Jr = np.zeros((3, 3))
+    for w in range(nw):
+        b = w_body[w]
+        R = rotation[b]
+        o0, o1, o2 = omega[b, 0], omega[b, 1], omega[b, 2]
+        inv_v = 1.0 / wh[WH_SPEED_SAFE, w]
+        tx0, tx1, tx2 = rot[w, 0, 0], rot[w, 1, 0], rot[w, 2, 0]
+        ax0, ax1, ax2 = R[0, 1], R[1, 1], R[2, 1]
+        for i in range(6):
+            for j in range(6):
+                blk_v[i, j] = 0.0
+                blk_q[i, j] = 0.0
+        any_live = False
+        for k in range(K):
+            if sc[SC_LIVE, w, k] < 0.5 or not sc[SC_P_NORMAL_FORCE, w, k] > 0.0:
+                continue
+            any_live = True
+            n0, n1, n2 = vec[V_NORMAL_GLOBAL, w, k, 0], vec[V_NORMAL_GLOBAL, w, k, 1], vec[V_NORMAL_GLOBAL, w, k, 2]
+            pen_shift = min(sc[SC_GAP, w, k], 0.0)
+            a0 = vec[V_POSITION_GLOBAL, w, k, 0] + pen_shift * n0 - position[b, 0]
+            a1 = vec[V_POSITION_GLOBAL, w, k, 1] + pen_shift * n1 - position[b, 1]
+            a2 = vec[V_POSITION_GLOBAL, w, k, 2] + pen_shift * n2 - position[b, 2]
+            ntx = n0 * tx0 + n1 * tx1 + n2 * tx2
+            u0, u1, u2 = tx0 - ntx * n0, tx1 - ntx * n1, tx2 - ntx * n2
+            un = math.sqrt(u0 * u0 + u1 * u1 + u2 * u2)
+            u0, u1, u2 = u0 / un, u1 / un, u2 / un
+            v0, v1, v2 = n1 * u2 - n2 * u1, n2 * u0 - n0 * u2, n0 * u1 - n1 * u0
+            # A: v_c = v - [a]x R omega_b, omega_g = R omega_b
+            ax = ((0.0, -a2, a1), (a2, 0.0, -a0), (-a1, a0, 0.0))
+            for i in range(6):
+                for j in range(6):
+                    A[i, j] = 0.0
+                    Aq[i, j] = 0.0
+            for i in range(3):
+                A[i, i] = 1.0
+                for j in range(3):
+                    s_ = 0.0
+                    for l in range(3):
+                        s_ += ax[i][l] * R[l, j]
+                    A[i, 3 + j] = -s_
+                    A[3 + i, 3 + j] = R[i, j]
+            # Aq: the contact-space velocity's change with the coordinates at fixed velocities (a translation
+            # moves the contact point with the wheel and changes nothing): d v_c = [a]x [omega]x R dtheta (the contact point stays where the geometry puts it while the
+            # angular velocity turns with the body), d omega_g = -[omega]x R dtheta
+            om = ((0.0, -o2, o1), (o2, 0.0, -o0), (-o1, o0, 0.0))
+            for i in range(3):
+                for j in range(3):
+                    s1 = 0.0
+                    s2 = 0.0
+                    for l in range(3):
+                        oR = om[l][0] * R[0, j] + om[l][1] * R[1, j] + om[l][2] * R[2, j]
+                        s1 += ax[i][l] * oR
+                        if l == i:
+                            s2 = -oR
+                    Aq[i, 3 + j] = s1
+                    Aq[3 + i, 3 + j] = s2
+            # ---- normal: stiffness and damping along n on the motion of the contact point (spin left out)
+            fn_p = sc[SC_P_NORMAL_FORCE, w, k]
+            delta = max(sc[SC_P_PENETRATION, w, k], 1e-9)
+            kn = 1.5 * fn_p / delta
+            cn = damping if sc[SC_NORMAL_FORCE, w, k] > 0.0 else 0.0
+            # n^T A (translation and body-frame rotation), without the spin about the own axle (body y): it turns
+            # an axisymmetric wheel into itself and leaves the penetration as it is
+            for j in range(6):
+                nA[j] = n0 * A[0, j] + n1 * A[1, j] + n2 * A[2, j]
+            nA[4] = 0.0
+            for i in range(6):
+                for j in range(6):
+                    blk_q[i, j] += kn * nA[i] * nA[j]
+                    blk_v[i, j] += cn * nA[i] * nA[j]
+            # ---- creep: C from Kalker's coefficients, secant-scaled to the model's force
+            sa = sc[SC_P_SEMI_AXIS_A, w, k]
+            sb = sc[SC_P_SEMI_AXIS_B, w, k]
+            c11, c22, c23, c33 = creep_coefficients_patch(sa, sb, nu, t_nodes, ktab)
+            ab = sa * sb
+            rab = math.sqrt(ab)
+            xi = sc[SC_CREEPAGE_X, w, k]
+            eta = sc[SC_CREEPAGE_Y, w, k]
+            phi = sc[SC_SPIN, w, k]
+            lx = G * ab * c11 * xi
+            ly = G * ab * (c22 * eta + rab * c23 * phi)
+            lin = math.sqrt(lx * lx + ly * ly)
+            px = sc[SC_P_FORCE_X, w, k]
+            py = sc[SC_P_FORCE_Y, w, k]
+            act = math.sqrt(px * px + py * py)
+            sat = 1.0
+            if lin > 1e-9 * fn_p:
+                sat = min(act / lin, 1.0)
+            f = sat * sc[SC_SCALE, w, k] * inv_v
+            C[0, 0] = f * G * ab * c11
+            C[0, 1] = 0.0
+            C[0, 2] = 0.0
+            C[1, 0] = 0.0
+            C[1, 1] = f * G * ab * c22
+            C[1, 2] = f * G * ab * rab * c23
+            C[2, 0] = 0.0
+            C[2, 1] = -f * G * ab * rab * c23
+            C[2, 2] = f * G * ab * ab * c33
+            for j in range(6):
+                E[0, j] = 0.0
+                E[1, j] = 0.0
+                E[2, j] = 0.0
+            E[0, 0], E[0, 1], E[0, 2] = u0, u1, u2
+            E[1, 0], E[1, 1], E[1, 2] = v0, v1, v2
+            E[2, 3], E[2, 4], E[2, 5] = n0, n1, n2
+            for i in range(3):
+                for j in range(6):
+                    CE[i, j] = C[i, 0] * E[0, j] + C[i, 1] * E[1, j] + C[i, 2] * E[2, j]
+            # Dc = E^T C E (contact space, 6 x 6)
+            for i in range(6):
+                for j in range(6):
+                    Dc[i, j] = E[0, i] * CE[0, j] + E[1, i] * CE[1, j] + E[2, i] * CE[2, j]
+            # body blocks: A^T Dc A (velocities), A^T Dc Aq (coordinates)
+            for l in range(6):
+                for j in range(6):
+                    sv = 0.0
+                    sq = 0.0
+                    for r in range(6):
+                        sv += Dc[l, r] * A[r, j]
+                        sq += Dc[l, r] * Aq[r, j]
+                    Kc[l, j] = sv
+                    Kq[l, j] = sq
+            for i in range(6):
+                for j in range(6):
+                    sv = 0.0
+                    sq = 0.0
+                    for l in range(6):
+                        sv += A[l, i] * Kc[l, j]
+                        sq += A[l, i] * Kq[l, j]
+                    blk_v[i, j] += sv
+                    blk_q[i, j] += sq
+            # the creep forces grow with the normal force: as N^(2/3) in the linear range (the patch area),
+            # as N when saturated (mu N); gamma between the two by the saturation
+            fn = sc[SC_NORMAL_FORCE, w, k]
+            if fn > 0.0:
+                gamma = 1.0 - sat / 3.0
+                fx, fy, mz = sc[SC_FORCE_X, w, k], sc[SC_FORCE_Y, w, k], sc[SC_SPIN_MOMENT, w, k]
+                f6[0] = fx * u0 + fy * v0
+                f6[1] = fx * u1 + fy * v1
+                f6[2] = fx * u2 + fy * v2
+                f6[3], f6[4], f6[5] = mz * n0, mz * n1, mz * n2
+                for i in range(6):
+                    g = A[0, i] * f6[0] + A[1, i] * f6[1] + A[2, i] * f6[2] + A[3, i] * f6[3] + A[4, i] * f6[4] \
+                        + A[5, i] * f6[5]
+                    gk = g * gamma * kn / fn
+                    gc = g * gamma * cn / fn
+                    for j in range(6):
+                        blk_q[i, j] += gk * nA[j]
+                        blk_v[i, j] += gc * nA[j]
+        if not any_live:
+            continue
+        # the rotation columns of the coordinate block: rotation-vector coordinates -> body-frame increments
+        o = 6 * b
+        _right_jacobian(q[o + 3], q[o + 4], q[o + 5], Jr)
+        for i in range(6):
+            c0 = blk_q[i, 3] * Jr[0, 0] + blk_q[i, 4] * Jr[1, 0] + blk_q[i, 5] * Jr[2, 0]
+            c1 = blk_q[i, 3] * Jr[0, 1] + blk_q[i, 4] * Jr[1, 1] + blk_q[i, 5] * Jr[2, 1]
+            c2 = blk_q[i, 3] * Jr[0, 2] + blk_q[i, 4] * Jr[1, 2] + blk_q[i, 5] * Jr[2, 2]
+            blk_q[i, 3], blk_q[i, 4], blk_q[i, 5] = c0, c1, c2
+        # dQ/dq = -blk_q, dQ/dq_t = -blk_v: the left-hand-side Jacobian is +(f_q blk_q + f_v blk_v)
+        for i in range(6):
+            for j in range(6):
+                jac[o + i, o + j] += f_q * blk_q[i, j] + f_v * blk_v[i, j]
+    return jac
 
 
 # ------------------------------------------------------------------------------------------------ wrapper

@@ -53,6 +53,16 @@ class SolverSettings:
         Interval between recorded samples.
     patch_every : int
         Store full patch distributions every this many output samples (0: never).
+    rtol, atol : float
+        Relative and absolute error tolerances of the adaptive explicit methods.
+    newton_tolerance : float
+        Implicit methods: factor by which Newton's iteration must reduce the residual of a step (Exudyn's
+        ``newton.relativeTolerance``), with the Jacobian of the wheel–rail forces from
+        :meth:`VehicleModel.force_jacobian`.
+    spectral_radius : float
+        Generalised-alpha: spectral radius at infinite frequency (1: no numerical damping; Exudyn's default 0.9
+        damps the modes far above 1 / step slightly, Arnold and Brüls, Convergence of the generalized-alpha scheme
+        for constrained mechanical systems, 2007).
     """
 
     method: str = "rk44"
@@ -61,6 +71,8 @@ class SolverSettings:
     patch_every: int = 0
     rtol: float = 1e-6
     atol: float = 1e-7
+    newton_tolerance: float = 1e-2
+    spectral_radius: float = 0.9
 
 
 @dataclass
@@ -216,11 +228,14 @@ class VehicleModel:
                                             offset=list(offset), useIntrinsicFormulation=intrinsic, show=False)
         self._ode2 = mbs.AddObject(eii.ObjectGenericODE2(nodeNumbers=self.nodes, massMatrix=exu.MatrixContainer(),
                                                           forceUserFunction=self._force_function,
+                                                          jacobianUserFunction=self._jacobian_function,
                                                           visualization=eii.VObjectGenericODE2(show=False)))
         mbs.Assemble()
         self._coordinate_index = np.concatenate([
             np.arange(mbs.GetNodeODE2Index(n), mbs.GetNodeODE2Index(n) + 6) for n in self.nodes])
         self.evaluations = 0
+        self.jacobians = 0
+        self._evaluated = None
         self.element_time = 0.0
         self.interrupted = False
         self.solver_used = {}
@@ -250,6 +265,9 @@ class VehicleModel:
         computed by its compiled kernels, with the same arithmetic as the numpy versions here.
         """
         fast = self._fast if not distributions else None
+        # the state of this evaluation: a sample at the same state reads the element's results instead of
+        # evaluating again (an implicit step ends with an evaluation at its converged state)
+        self._evaluated = (t, np.array(q, dtype=float), np.array(q_t, dtype=float))
         if fast is not None:
             position, rotation, velocity, omega = fast.state_kernel(
                 np.asarray(q, dtype=float), np.asarray(q_t, dtype=float), self.reference_positions)
@@ -280,24 +298,54 @@ class VehicleModel:
         if loads.speed_reference is None and not loads.torques:
             return
         last = self.element.last
-        # This runs at every evaluation: plain sums instead of np.mean, the drive bodies as an index array (a list
-        # index is converted at every use).
-        s = last["s"]
-        s_ref = float(s.sum()) / s.shape[0]
+        # This runs at every evaluation: the mean track position and tangent of the wheels, and the drive force, in
+        # two compiled calls on the element's raw output (numpy's small-array calls here cost about a quarter of
+        # an element evaluation)
+        s_ref, tangent = self._fast.track_reference_kernel(last._out, last._layout[1], last._layout[2],
+                                                             last._fast.n_wheels)
         if loads.speed_reference is not None and loads.drive_bodies:
-            fr = last["frame_rotation"]
-            tangent = fr[:, :, 0].sum(axis=0)
-            tangent /= math.sqrt(tangent @ tangent)
-            bodies = self._drive_index
-            v = float((velocity[bodies] @ tangent).sum()) / bodies.shape[0]
-            f = -loads.drive_gain * loads.total_mass * (v - float(loads.speed_reference(t, s_ref)))
-            force[bodies] += (f / bodies.shape[0]) * tangent
+            v_ref = float(loads.speed_reference(t, s_ref))
+            self._fast.drive_kernel(force, velocity, self._drive_index, tangent,
+                                    loads.drive_gain * loads.total_mass, v_ref)
         for body, reaction, torque in loads.torques:
             value = float(torque(t, s_ref))
             axis = rotation[body][:, 1]
             moment[body] += value * axis
             if reaction is not None:
                 moment[reaction] -= value * axis
+
+    def force_jacobian(self, t, q, q_t, f_q=1.0, f_v=1.0):
+        """Jacobian of the left-hand side of the GenericODE2 object, ``-(f_q dQ/dq + f_v dQ/dq_t)`` (6 B, 6 B).
+
+        ``Q`` are the generalised forces of :meth:`generalized_forces`; the wheel–rail part is that of
+        :func:`vtsim.engine.fast_element.jacobian_kernel` (normal contact stiffness and damping, linear creep
+        damping and the creep stiffness of the rolling wheels, from one compiled evaluation of the element at this
+        state). The suspension's linear parts are Exudyn connectors with their own Jacobians; the nonlinear parts
+        and the speed-holding drive are left out of it (soft against the contact).
+        """
+        from vtsim.engine import fast_element
+
+        q = np.asarray(q, dtype=float)
+        q_t = np.asarray(q_t, dtype=float)
+        position, rotation, velocity, omega = fast_element.state_kernel(q, q_t, self.reference_positions)
+        el = self.element
+        el.evaluate(position, rotation, velocity, omega, t)
+        self._evaluated = None
+        jac = np.zeros((6 * self.n_bodies, 6 * self.n_bodies))
+        fast = el.fast
+        return fast_element.jacobian_kernel(el.last._out, position, rotation, omega, q, fast.cf, fast.ci,
+                                            float(f_q), float(f_v), jac)
+
+    def _jacobian_function(self, mbs, t, item_number, q, q_t, f_q, f_v):
+        self.jacobians += 1
+        try:
+            return self.force_jacobian(t, q, q_t, f_q, f_v)
+        except KeyboardInterrupt:
+            self.interrupted = True
+            return np.zeros((6 * self.n_bodies, 6 * self.n_bodies))
+        except Exception as exc:  # an exception inside Exudyn's callback would lose its message
+            self.callback_error = exc
+            raise
 
     def _force_function(self, mbs, t, item_number, q, q_t):
         self.evaluations += 1
@@ -372,6 +420,12 @@ class VehicleModel:
         if method in IMPLICIT_METHODS:
             ti.newton.useModifiedNewton = True
             ti.computeLoadsJacobian = 0
+            # The Newton iteration stops when the residual has dropped by this factor from its value at the
+            # predictor. With the element's Jacobian one iteration contracts it by about 1e-2 (measured on the
+            # metro car); the velocity correction a second one would make is below 1e-6 m/s, a creep force change
+            # below 1 N, so one iteration per step is kept (two evaluations per step).
+            ti.newton.relativeTolerance = settings.newton_tolerance
+            ti.generalizedAlpha.spectralRadius = settings.spectral_radius
         recorder = self.recorder
         state = {"next_output": 0.0, "status": "completed", "message": "", "k": 0}
         # A sample is due at the first step that reaches n * output_step. Exudyn's t is a sum of steps and drifts by
@@ -414,7 +468,9 @@ class VehicleModel:
                                     "solver may run)")
                 return False
             patches = settings.patch_every > 0 and state["k"] % settings.patch_every == 0
-            self.generalized_forces(t, q, q_t, distributions=patches)
+            last = self._evaluated
+            if patches or last is None or not (np.array_equal(last[1], q) and np.array_equal(last[2], q_t)):
+                self.generalized_forces(t, q, q_t, distributions=patches)
             state["k"] += 1
             if recorder is not None:
                 failure = recorder.record(t, self, patches, q)

@@ -16,11 +16,16 @@ NORMAL_MODELS = ("hertz", "kik_piotrowski", "mkp_yaw")
 TANGENTIAL_MODELS = ("fastsim", "fastrip", "fastrip_yaw", "polach", "polach2005", "kalker_linear",
                      "shen_hedrick_elkins")
 
-#: Solver presets: name -> (Exudyn solver, time step in s). "fast": explicit RK44 at 2.5e-4 s, stable on the stiff
-#: Hertz contact of the metro car at 60 km/h (limit about 2 ms) and converged on the curving quantities (halving the
-#: step changes wheel loads and lateral forces by under 2 %, tests/test_engine_curving.py); "accurate": 1e-4 s, for
-#: short high-frequency events (impacts, corrugation) and slow trams, whose creep damping lowers the stable step.
-SOLVER_PRESETS = {"fast": ("RK44", 2.5e-4), "accurate": ("RK44", 1e-4)}
+#: Solver presets: name -> (Exudyn solver, time step in s).
+#:
+#: * "fast": implicit generalised-alpha at 1 ms with the Jacobian of the wheel-rail forces (modified Newton, one
+#:   iteration per step): the stiff creep damping of the wheelsets' spin and rolling, which bounds an explicit step
+#:   to about 5e-4 s, is integrated implicitly, so the step is chosen by accuracy. It agrees with "reference" within
+#:   2 % of each signal's range on the curving quantities (tests/test_engine_solvers.py).
+#: * "accurate": the same at 2.5e-4 s, for short high-frequency events (dimples, corrugation, impacts).
+#: * "reference": explicit RK44 at 1e-4 s, the explicit baseline against which the others are checked.
+SOLVER_PRESETS = {"fast": ("GeneralizedAlpha", 1e-3), "accurate": ("GeneralizedAlpha", 2.5e-4),
+                  "reference": ("RK44", 1e-4)}
 SOLVERS = ("RK44", "DOPRI5", "ODE23", "GeneralizedAlpha", "TrapezoidalIndex2")
 
 
@@ -182,7 +187,8 @@ class Run(Schema):
         if (self.duration is None) == (self.distance is None):
             raise FieldError("duration", self.duration, "exactly one of duration and distance")
         if self.preset is None and (self.solver is None or self.time_step is None):
-            raise FieldError("preset", None, "a preset ('fast' or 'accurate') or both solver and time_step")
+            raise FieldError("preset", None, "a preset ('fast', 'accurate' or 'reference') or both solver and "
+                             "time_step")
 
     @property
     def solver_name(self) -> str:
