@@ -180,6 +180,32 @@ def _torques(scenario, n_wheelsets, start_s):
     return out
 
 
+#: Steps per passage of the shortest irregularity feature that a preset keeps (a feature passes in length / speed):
+#: the metro car at 60 km/h over a dipped weld 0.5 m long and 1 mm deep (a 30 ms passage) has its peak wheel load
+#: within 4.5 % of RK44 at 1e-4 s with 30 steps (1 ms) and within 0.7 % with 120 (2.5e-4 s).
+STEPS_PER_FEATURE = 40
+
+
+def shortest_feature_time(scenario) -> float | None:
+    """Time (s) the vehicle takes to pass the shortest irregularity feature of the scenario at its highest speed:
+    a defect's length, a corrugation's wavelength, a spectrum's shortest wavelength (None on smooth track)."""
+    from vtsim.params.schemas_scenario import SpeedProfile
+
+    lengths = []
+    for it in scenario.irregularities:
+        kind = getattr(it, "kind", None)
+        if kind == "defect":
+            lengths.append(it.length)
+        elif kind == "corrugation":
+            lengths.append(it.wavelength)
+        elif kind == "psd":
+            lengths.append(it.wavelength_min)
+    if not lengths:
+        return None
+    speed = max(scenario.speed.speed) if isinstance(scenario.speed, SpeedProfile) else float(scenario.speed)
+    return min(lengths) / max(speed, 0.1)
+
+
 def _solver_settings(scenario):
     from vtsim.engine.model import SolverSettings
 
@@ -188,6 +214,11 @@ def _solver_settings(scenario):
              "TrapezoidalIndex2": "trapezoidal_index2"}
     method = names[run.solver_name]
     step = run.step
+    if run.preset is not None and run.time_step is None:
+        # A preset's step is chosen by accuracy: it also resolves the shortest feature of the track irregularity.
+        passage = shortest_feature_time(scenario)
+        if passage is not None:
+            step = min(step, passage / STEPS_PER_FEATURE)
     output_step = max(step, 1e-3)
     return SolverSettings(method=method, step=step, output_step=output_step,
                           patch_every=int(scenario.output.patch_every))
