@@ -1,27 +1,39 @@
-"""Speed of the engine: wall seconds per simulated second of the README's main job, by contact model.
+"""Speed of the engine: the main job and the tram, by solver and contact model, in one process.
 
-For each model it runs the metro car of ``metro_curve_R400`` for ``--duration`` simulated seconds and reports
+For each case it runs a scenario for ``--duration`` simulated seconds (default: the scenario's whole run) and
+reports
 
-* wall seconds per simulated second of the solve (Exudyn plus the Python force function and the recorder);
-* the share of that time spent in the wheel–rail element (one compiled call: geometry table, kinematics,
-  the contact models' kernels);
-* force evaluations per simulated second and microseconds per evaluation (solve time / evaluations) and per
-  element evaluation (element time / evaluations), and contact evaluations (loaded slots) per second of element
-  time;
-* the same per-evaluation time in units of one numpy multiply of 8 numbers measured in the same process (the
-  baseline: it corrects for the load on a shared machine).
+* force evaluations per simulated second (and Jacobian evaluations of the implicit solver);
+* wall seconds per simulated second of the solve (Exudyn, the force function, the recorder) and of the whole run
+  as ``vtsim run`` does it (contact table, assembly and statics, solve, writing the results file; no plots);
+* the share of the solve spent in the wheel–rail element, and microseconds per evaluation, also in units of one
+  numpy multiply of 8 numbers measured in the same process (the machine may be shared: the ratio corrects for
+  its load);
+* the ratio of each case's solve and whole-run time to the baseline case (the first: the explicit RK44 at
+  2.5e-4 s, the former default) run in the same process.
 
-Before the timed runs a short warm-up run of each model loads (or, the first time, compiles and caches) the
-numba kernels, so that compile time is not counted; the warm-up time is printed.
+Before the timed runs a short warm-up run of each case loads (or, the first time, compiles and caches) the numba
+kernels, so that compile time is not counted; the warm-up time is printed.
 
-Run:  python benchmarks/bench_engine.py [--duration 0.5] [--step 2.5e-4] [--models hertz:fastsim,hertz:polach]
+Run:  python benchmarks/bench_engine.py [--duration 2] [--cases main-rk44,main-fast,...] [--out DIR]
 """
 from __future__ import annotations
 
 import argparse
+import os
+import tempfile
 import time
 
 import numpy as np
+
+#: name -> (scenario, solver preset or (solver, step), contact model "normal:tangential" or None)
+CASES = {
+    "main-rk44": ("metro_curve_R400", ("RK44", 2.5e-4), None),
+    "main-fast": ("metro_curve_R400", "fast", None),
+    "polach-fast": ("metro_curve_R400", "fast", "hertz:polach"),
+    "mkp-fast": ("metro_curve_R400", "fast", "mkp_yaw:fastrip_yaw"),
+    "tram-fast": ("tram_curve_R50", "fast", None),
+}
 
 
 def numpy_op_time(repeat: int = 200000) -> float:
@@ -32,61 +44,76 @@ def numpy_op_time(repeat: int = 200000) -> float:
     return (time.perf_counter() - t) / repeat
 
 
-def _run(sc, duration):
-    from vtsim.simulation import simulate
+def scenario_for(case):
+    from vtsim.params import load_scenario
 
-    return simulate(sc, duration=duration)
+    name, solver, model = CASES[case]
+    sc = load_scenario(name)
+    s = sc.settings
+    run = s.run.replace(preset=solver, solver=None, time_step=None) if isinstance(solver, str) else \
+        s.run.replace(preset=None, solver=solver[0], time_step=solver[1])
+    contact = s.contact
+    if model is not None:
+        normal, tangential = model.split(":")
+        contact = contact.replace(normal=normal, tangential=tangential)
+    return sc.with_settings(run=run, contact=contact)
+
+
+def run_case(sc, duration, out_dir):
+    """Whole run as ``vtsim run`` without plots: returns (results, whole wall time, write time)."""
+    from vtsim.simulation import save_results, simulate
+
+    t0 = time.perf_counter()
+    res = simulate(sc, duration=duration)
+    t1 = time.perf_counter()
+    path, _ = save_results(res, os.path.join(out_dir, f"{sc.name}.h5"))
+    t2 = time.perf_counter()
+    return res, t2 - t0, t2 - t1, path
 
 
 def main(argv=None):
-    from vtsim.params import load_scenario
-
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--duration", type=float, default=0.5, help="simulated seconds per model and path")
-    ap.add_argument("--step", type=float, default=None, help="RK44 time step (default: the scenario preset)")
-    ap.add_argument("--models", default="hertz:fastsim,hertz:polach,mkp_yaw:fastrip_yaw",
-                    help="comma-separated normal:tangential pairs")
-    ap.add_argument("--scenario", default="metro_curve_R400")
+    ap.add_argument("--duration", type=float, default=None, help="simulated seconds per case (default: whole run)")
+    ap.add_argument("--cases", default=",".join(CASES), help=f"comma-separated, from {', '.join(CASES)}")
+    ap.add_argument("--out", default=None, help="folder for the results files (default: a temporary one)")
     args = ap.parse_args(argv)
-
     import numba
 
-    print(f"numba {numba.__version__}")
-    scenario = load_scenario(args.scenario)
-    header = (f"{'model':28s} {'wall/sim':>9s} {'element':>8s} {'evals/s_sim':>12s} {'us/eval':>9s} "
-              f"{'us/elem':>9s} {'evals in ops':>13s} {'contacts/s':>11s}")
+    cases = args.cases.split(",")
+    out_dir = args.out or tempfile.mkdtemp(prefix="vtsim-bench-")
+    print(f"numba {numba.__version__}; load average {os.getloadavg()[0]:.2f} (2 shared cores)")
     rows = []
-    for pair in args.models.split(","):
-        normal, tangential = pair.split(":")
-        settings = scenario.settings.replace(contact=scenario.settings.contact.replace(normal=normal,
-                                                                                       tangential=tangential))
-        if args.step is not None:
-            settings = settings.replace(run=settings.run.replace(solver="RK44", time_step=args.step))
-        sc = scenario.with_settings(contact=settings.contact, run=settings.run)
+    for case in cases:
+        sc = scenario_for(case)
         t0 = time.perf_counter()
-        _run(sc, min(0.01, args.duration))  # warm-up: load (or compile and cache) the kernels
-        warm = time.perf_counter() - t0
-        print(f"{normal + ' + ' + tangential}: warm-up run (kernel load/compile included) {warm:.1f} s")
-        rows.append((normal, tangential, _run(sc, args.duration)))
+        from vtsim.simulation import simulate
 
+        simulate(sc, duration=0.01)  # warm-up: load (or compile and cache) the kernels
+        print(f"{case}: warm-up run (kernel load/compile included) {time.perf_counter() - t0:.1f} s")
+        res, whole, write, path = run_case(sc, args.duration, out_dir)
+        rows.append((case, res, whole, write, os.path.getsize(path)))
     base = numpy_op_time()
-    print(f"baseline: one numpy multiply of 8 numbers = {base * 1e6:.3f} us")
-    print(header)
-    for normal, tangential, res in rows:
+    print(f"baseline: one numpy multiply of 8 numbers = {base * 1e6:.3f} us; load average "
+          f"{os.getloadavg()[0]:.2f}")
+    print(f"{'case':12s} {'step ms':>7s} {'sim s':>6s} {'evals/s':>8s} {'jac':>5s} {'solve/sim':>9s} "
+          f"{'whole/sim':>9s} {'write s':>7s} {'MB':>6s} {'element':>7s} {'us/eval':>8s} {'in ops':>7s} "
+          f"{'solve x':>7s} {'whole x':>7s}")
+    ref = None
+    for case, res, whole, write, size in rows:
         m = res.metadata
         sim = max(m["simulated_time"], 1e-12)
-        wall = m["solve_wall_time"] / sim
-        share = m["element_wall_time"] / max(m["solve_wall_time"], 1e-12)
         n_ev = max(m["force_evaluations"], 1)
-        evals = m["force_evaluations"] / sim
+        solve = m["solve_wall_time"] / sim
+        whole_rate = whole / sim
+        if ref is None:
+            ref = (solve, whole_rate)
         per_eval = m["solve_wall_time"] / n_ev
-        per_elem = m["element_wall_time"] / n_ev
-        # loaded contact slots per evaluation, from the recorded samples
-        active = np.asarray(res["contact.active"], dtype=float)
-        contacts = float(active.sum(axis=1).mean()) if active.size else 0.0
-        rate = contacts * n_ev / max(m["element_wall_time"], 1e-12)
-        print(f"{normal + ' + ' + tangential:28s} {wall:9.2f} {share:8.0%} {evals:12.0f} {per_eval * 1e6:9.0f} "
-              f"{per_elem * 1e6:9.0f} {per_eval / base:13.0f} {rate:11.3g}   ({res.status})")
+        print(f"{case:12s} {m['solver']['step'] * 1e3:7.3f} {sim:6.2f} {m['force_evaluations'] / sim:8.0f} "
+              f"{m.get('jacobian_evaluations', 0):5d} {solve:9.3f} {whole_rate:9.3f} {write:7.2f} {size / 1e6:6.1f} "
+              f"{m['element_wall_time'] / max(m['solve_wall_time'], 1e-12):7.0%} {per_eval * 1e6:8.0f} "
+              f"{per_eval / base:7.0f} {ref[0] / solve:7.2f} {ref[1] / whole_rate:7.2f}   ({res.status})")
+    print("solve x, whole x: how many times faster than the first case in this process")
+
 
 if __name__ == "__main__":
     main()
