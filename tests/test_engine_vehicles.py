@@ -69,23 +69,28 @@ def test_tram_static_loads_sum_to_its_weight():
 
 
 def test_results_file_is_self_describing_and_readable_without_vtsim(metro_short, tmp_path):
-    path = metro_short.save(tmp_path / "run.npz")
-    with np.load(path) as f:
-        meta = json.loads(str(f["__metadata__"]))
-        q = f["wheel.Q"]
-        t = f["time"]
+    import h5py
+
+    path = metro_short.save(tmp_path / "run.h5")
+    with h5py.File(path, "r") as f:
+        meta = json.loads(f["metadata"][()])
+        q = f["wheel/Q"][:]
+        t = f["time"][:]
+        assert f["wheel/Q"].attrs["units"] == "N" and list(f["wheel/Q"].attrs["labels"])[0] == "ws1.left"
     assert meta["units"]["wheel.Q"] == "N"
     assert meta["labels"]["wheel"][0] == "ws1.left"
     assert q.shape == (len(t), 8)
     assert meta["versions"]["vtsim"] == vtsim.__version__
     assert meta["parameters"]["vehicle"]["carbody"]["mass"] == 32000.0
     back = Results.load(path)
-    assert np.array_equal(back["contact.normal_force"], metro_short["contact.normal_force"])
+    np.testing.assert_allclose(back["contact.normal_force"], metro_short["contact.normal_force"], rtol=2.0 ** -24)
+    # only the slots that were in contact are stored: on the tangent the treads of the eight wheels
+    assert back.group_labels("contact") == [f"ws{i}.{side}.0" for i in range(1, 5) for side in ("left", "right")]
 
 
 def test_main_job_from_the_command_line(tmp_path):
     # The README's main job, shortened: results file and plots are written.
-    out = tmp_path / "R400.npz"
+    out = tmp_path / "R400.h5"
     cmd = [sys.executable, "-m", "vtsim", "run", "metro_curve_R400", "--duration", "0.03", "--out", str(out),
            "--quiet"]
     done = subprocess.run(cmd, capture_output=True, text=True, cwd=tmp_path, timeout=600)
@@ -104,10 +109,14 @@ def test_main_job_from_the_command_line(tmp_path):
 
 def test_patches_are_saved_where_asked(tmp_path):
     scenario = load_scenario("metro_curve_R400")
-    results, path = run_scenario(scenario, out=tmp_path / "p.npz", plots=False, progress=False, duration=0.012)
-    assert results.n_saved_patches >= 1
+    results, path = run_scenario(scenario, out=tmp_path / "p.h5", plots=False, progress=False, duration=0.012)
+    # the main job's default: patches of the leading wheelset, every 10th sample (samples 0 and 10 of 13)
+    assert results.n_saved_patches == 2 and list(results.patches["patch.step"]) == [0, 10]
+    assert results.patch_labels == ["ws1.left.0", "ws1.right.0"]
     ps = results.patch_set(0)
-    assert ps.pressure.shape[0] == len(results.group_labels("contact"))
+    assert ps.pressure.shape[0] == 2
+    back = Results.load(path)
+    assert back.patch_labels == results.patch_labels and back.n_saved_patches == 2
     # the patch of a loaded tread contact carries the wheel's normal force
     j = int(np.argmax(ps.normal_force))
     assert np.sum(ps.pressure[j] * ps.area[j]) == pytest.approx(ps.normal_force[j], rel=0.02)
@@ -124,6 +133,8 @@ def test_traction_torque_is_transmitted_by_the_creep_forces():
     results = simulate(scenario, duration=0.4)
     assert results.status == "completed", results.metadata["failure"]
     fx = results["contact.force_x"]
-    per_wheelset = fx.reshape(fx.shape[0], 4, -1).sum(axis=2)  # 4 wheelsets x (2 wheels x 3 slots)
+    labels = results.group_labels("contact")
+    per_wheelset = np.stack([fx[:, [j for j, lab in enumerate(labels) if lab.startswith(f"ws{i}.")]].sum(axis=1)
+                             for i in range(1, 5)], axis=1)
     late = results.time > 0.3
     assert np.mean(per_wheelset[late], axis=0) == pytest.approx(np.full(4, 4200 / 0.42), rel=0.02)

@@ -130,7 +130,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(func=_cmd_check)
 
     p = sub.add_parser("run", help="run a scenario, write the results file and plots",
-                       description="Run a scenario in Exudyn; write one results file (.npz) and the standard plots.")
+                       description="Run a scenario in Exudyn; write one results file (.h5) and the standard plots.")
     p.add_argument("scenario", help="scenario name or path")
     p.add_argument("--out", default=None, help="results file or folder (default: from the scenario, or ./results)")
     p.add_argument("--duration", default=None,
@@ -142,7 +142,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("plot", help="plot the standard curving quantities of a results file",
                        description="Plot forces, Y/Q, creepages, contact positions and body motions against distance.")
-    p.add_argument("results", help="results file (.npz) written by 'vtsim run'")
+    p.add_argument("results", help="results file (.h5, or .npz of earlier versions) written by 'vtsim run'")
     p.add_argument("--out", default=None, help="folder for the figures (default: beside the results file)")
     p.set_defaults(func=_cmd_plot)
 

@@ -5,7 +5,7 @@ Five lines from Python::
     import vtsim
     scenario = vtsim.load_scenario("metro_curve_R400")
     results = vtsim.simulate(scenario)
-    results.save("R400.npz")
+    results.save("R400.h5")
     print(results["wheel.Y_over_Q"].max())
 
 or from the shell: ``vtsim run metro_curve_R400``.
@@ -30,6 +30,9 @@ TABLE_DY = (-0.025, 0.025)
 TABLE_N_DY = 401
 TABLE_YAW = (-0.04, 0.04)
 TABLE_N_YAW = 41
+
+#: Suffixes of a results file (HDF5, and the NumPy archive of earlier versions).
+RESULTS_SUFFIXES = (".h5", ".hdf5", ".npz")
 
 #: Length over which synthesised random irregularities fade in ahead of the vehicle's starting position, m.
 IRREGULARITY_FADE_IN = 10.0
@@ -193,6 +196,17 @@ def _solver_settings(scenario):
                           patch_every=int(scenario.output.patch_every))
 
 
+def _patch_output(scenario, topology):
+    """Where the recorder stores patch distributions (the scenario's ``[output] patch_*`` keys)."""
+    from vtsim.engine.recorder import PatchOutput
+    from vtsim.params.supported import patch_wheel_indices
+
+    out = scenario.output
+    wheels = patch_wheel_indices(out.patch_wheels, [w.name for w in topology.wheels],
+                                 [w.wheelset for w in topology.wheels])
+    return PatchOutput(every=int(out.patch_every), distance=out.patch_distance, wheels=wheels)
+
+
 def _plain(obj):
     """JSON-friendly form of a parameter object (dataclasses to dicts, paths to strings)."""
     if is_dataclass(obj):
@@ -260,10 +274,12 @@ def simulate(scenario, *, duration: float | None = None, progress: bool = False,
                                           fade_in=IRREGULARITY_FADE_IN)
     solver = _solver_settings(scenario)
     torques = _torques(scenario, topology.n_wheelsets, start_s)
+    patches = _patch_output(scenario, topology)
     bar = ProgressBar(duration, label=scenario.name) if progress else None
     outcome = build_and_run(topology, layout, table, contact_model, v0, duration=duration, solver=solver,
                             irregularity=irregularity, start_s=start_s, nominal_half_spacing=pair.wheel_half_spacing,
-                            speed_reference=speed_ref, torques=torques, limits=limits, progress=bar)
+                            speed_reference=speed_ref, torques=torques, limits=limits, progress=bar,
+                            patches=patches)
     import exudyn
 
     metadata = {
@@ -280,6 +296,8 @@ def simulate(scenario, *, duration: float | None = None, progress: bool = False,
         "element_wall_time": outcome.element_time,
         "force_evaluations": outcome.evaluations,
         "solver": _plain(solver),
+        "patches": {"every": patches.every, "distance": patches.distance,
+                    "wheels": [topology.wheels[i].name for i in patches.wheels]},
         "solver_used": dict(getattr(outcome.assembly.model, "solver_used", {})),
         "contact_model": {"normal": contact_model.normal_name, "tangential": contact_model.tangential_name,
                           "nx": contact_model.nx, "ny": contact_model.ny},
@@ -302,8 +320,8 @@ def results_path(scenario, out=None) -> Path:
     ----------
     scenario : Scenario
     out : path-like, optional
-        A results file (``.npz``) or a folder (``vtsim run --out``); default: the scenario's ``[output] results``,
-        else ``./results/<scenario>.npz``.
+        A results file (``.h5``, or ``.npz`` for the NumPy format of earlier versions) or a folder
+        (``vtsim run --out``); default: the scenario's ``[output] results``, else ``./results/<scenario>.h5``.
 
     Raises
     ------
@@ -316,15 +334,15 @@ def results_path(scenario, out=None) -> Path:
     if out is None:
         target = scenario.output.results
         source, key, value = scenario.path, "output.results", target
-        out = Path(target) if target else Path("results") / f"{scenario.name}.npz"
+        out = Path(target) if target else Path("results") / f"{scenario.name}.h5"
     else:
         source, key, value = f"{scenario.path} (--out)", "output.results", str(out)
     out = Path(out).expanduser()
-    if out.suffix != ".npz":
-        out = out / f"{scenario.name}.npz"
+    if out.suffix.lower() not in RESULTS_SUFFIXES:  # a folder
+        out = out / f"{scenario.name}.h5"
     problem = _unwritable(out)
     if problem:
-        raise ParameterError(source, key, value, f"a results file (.npz) or folder that can be written: {problem}")
+        raise ParameterError(source, key, value, f"a results file (.h5) or folder that can be written: {problem}")
     return out
 
 
@@ -351,7 +369,7 @@ def _unwritable(path: Path) -> str | None:
 def save_results(results, path) -> tuple[Path, str | None]:
     """Save ``results`` to ``path``; when that fails, to a fallback file, so that a finished run is never lost.
 
-    The fallback is ``<name>.npz`` in the current folder, else in the temporary folder (a time stamp is added
+    The fallback is the file of the same name in the current folder, else in the temporary folder (a time stamp is added
     when the name exists).
 
     Returns
@@ -371,7 +389,7 @@ def save_results(results, path) -> tuple[Path, str | None]:
     for folder in (Path.cwd(), Path(tempfile.gettempdir())):
         candidate = folder / path.name
         if candidate.exists():
-            candidate = folder / f"{path.stem}-{stamp}.npz"
+            candidate = folder / f"{path.stem}-{stamp}{path.suffix}"
         results.metadata["results_file"] = str(candidate)
         try:
             saved = results.save(candidate)
@@ -391,8 +409,8 @@ def run_scenario(scenario, *, out=None, plots: bool = True, progress: bool = Tru
     ----------
     scenario : Scenario or str
     out : path-like, optional
-        Results file (``.npz``) or a folder; default: the scenario's ``[output] results`` or
-        ``./results/<scenario>.npz``.
+        Results file (``.h5``) or a folder; default: the scenario's ``[output] results`` or
+        ``./results/<scenario>.h5``.
     plots : bool
     progress : bool
     duration : float (s) or str, optional

@@ -12,7 +12,7 @@ import numpy as np
 
 from vtsim.engine.model import ExternalLoads, FailureLimits, SolverSettings, VehicleModel
 from vtsim.engine.nonlinear import NonlinearConnections
-from vtsim.engine.recorder import Recorder
+from vtsim.engine.recorder import PatchOutput, Recorder
 from vtsim.engine.wheel_rail import DEFAULT_NORMAL_DAMPING, MIN_CURVATURE, WheelLayout, WheelRailElement
 from vtsim.vehicle.build import start_position
 from vtsim.vehicle.statics import solve_statics
@@ -101,7 +101,8 @@ def initial_wheel_heights(table, contact_model, wheel_load, n_iter: int = 40):
 def assemble(topology, layout, table, contact_model, speed: float, *, irregularity=None, start_s=None,
              nominal_half_spacing=None, speed_reference="hold", torques=(), solver: SolverSettings | None = None,
              duration: float = 1.0, limits: FailureLimits | None = None,
-             normal_damping: float = DEFAULT_NORMAL_DAMPING, disturbance=(0.0, 0.0, 0.0)) -> Assembly:
+             normal_damping: float = DEFAULT_NORMAL_DAMPING, disturbance=(0.0, 0.0, 0.0),
+             patches=None) -> Assembly:
     """Build the Exudyn model of ``topology`` running on ``layout``.
 
     Parameters
@@ -133,6 +134,9 @@ def assemble(topology, layout, table, contact_model, speed: float, *, irregulari
     disturbance : array of 3 float, m/s
         Velocity added to every body at t = 0 in the track axes (x, y, z): a lateral kick for stability and
         hunting studies, a vertical one for a loss-of-contact check.
+    patches : vtsim.engine.recorder.PatchOutput, optional
+        Where the recorder stores patch distributions (default: every ``solver.patch_every``-th sample, all
+        wheels).
     """
     topology.validate()
     solver = solver or SolverSettings()
@@ -231,8 +235,10 @@ def assemble(topology, layout, table, contact_model, speed: float, *, irregulari
                           torques=torque_items)
     n_samples = int(math.ceil(duration / solver.output_step)) + 5
     k_slots = cp0.gap.shape[1]
+    if patches is None:
+        patches = PatchOutput(every=int(solver.patch_every))
     recorder = Recorder(element, names, q_static, n_samples, limits, k_slots,
-                        body_masses=[b.mass for b in topology.bodies])
+                        body_masses=[b.mass for b in topology.bodies], patches=patches)
     model = VehicleModel(topology, statics, element, positions, velocity, omega, loads,
                          nonlinear=nonlinear if nonlinear.count else None, recorder=recorder, origin=origin)
     slot_labels = [f"{w.name}.{k}" for w in wheels for k in range(k_slots)]

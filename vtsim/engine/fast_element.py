@@ -874,9 +874,10 @@ class FastLast(Mapping):
                              position=self._vec[0], normal=self._vec[1], strip_y=st[:, :, 0], strip_gap=st[:, :, 1],
                              strip_x0=st[:, :, 2], strip_radius=st[:, :, 3], **f)
 
-    def contact_input(self):
-        """The :class:`vtsim.contact.ContactInput` of the loaded slots (in the order of ``live``), in the contact
-        frame of each wheel: what :meth:`vtsim.contact.ContactModel.solve` needs to solve the same patches.
+    def contact_input(self, live=None):
+        """The :class:`vtsim.contact.ContactInput` of the loaded slots (in the order of ``live``; or of the slots
+        ``live``, flat indices ``wheel * n_slots + slot`` of loaded slots), in the contact frame of each wheel: what
+        :meth:`vtsim.contact.ContactModel.solve` needs to solve the same patches.
 
         The geometry strips of a right wheel, which the table holds for a left wheel (pair coordinates), are
         mirrored into its contact frame (reversed, ``y`` negated) with ``rail_direction`` -1; the contact model
@@ -884,7 +885,7 @@ class FastLast(Mapping):
         """
         from vtsim.contact.inputs import ContactInput
 
-        live = self["live"]
+        live = self["live"] if live is None else np.asarray(live)
         sc = self._sc.reshape(self._sc.shape[0], -1)
         k = self._sc.shape[2]
         fast = self._fast
@@ -911,16 +912,26 @@ class FastLast(Mapping):
             rail_y=row("y_rail"), track_s=np.array(self["s"][wheel]), rail_direction=np.asarray(side, dtype=float),
             friction_index=None if fi is None else fi[wheel], **strips)
 
-    def solve_patches(self, distributions=True):
-        """Solve the loaded slots again with :meth:`vtsim.contact.ContactModel.solve` (with the cell
-        distributions by default) and keep the result as ``self["patches"]``."""
-        if not self["live"].size:
-            self._cache["patches"] = None
+    def solve_patches(self, distributions=True, live=None):
+        """Solve the loaded slots (or the loaded slots ``live`` of them, see :meth:`contact_input`) again with
+        :meth:`vtsim.contact.ContactModel.solve` (with the cell distributions by default); the patches of all
+        loaded slots are kept as ``self["patches"]``."""
+        live = self["live"] if live is None else np.asarray(live)
+        if not live.size:
+            if live is self["live"]:
+                self._cache["patches"] = None
             return None
-        inp = self.contact_input()
+        inp = self.contact_input(live)
         pset = self._fast.element.contact_model.solve(inp, distributions=distributions)
-        self._cache["patches"] = pset
+        if live is self["live"]:
+            self._cache["patches"] = pset
         return pset
+
+    @property
+    def raw(self):
+        """``(out, layout)``: the flat output of :func:`element_kernel` and its offsets (:func:`output_layout`),
+        for compiled readers (the recorder)."""
+        return self._out, self._layout
 
     def _patches(self):
         live = self["live"]

@@ -373,7 +373,7 @@ class VehicleModel:
             ti.newton.useModifiedNewton = True
             ti.computeLoadsJacobian = 0
         recorder = self.recorder
-        state = {"next_output": 0.0, "status": "completed", "message": "", "k": 0}
+        state = {"next_output": 0.0, "status": "completed", "message": ""}
         # A sample is due at the first step that reaches n * output_step. Exudyn's t is a sum of steps and drifts by
         # round-off; with a fixed step, half a step of tolerance keeps the samples on the output grid.
         tolerance = 1e-12 if ti.automaticStepSize else 0.5 * settings.step
@@ -413,11 +413,10 @@ class VehicleModel:
                                     f"state of {', '.join(bad)} is not finite (a smaller time step or an implicit "
                                     "solver may run)")
                 return False
-            patches = settings.patch_every > 0 and state["k"] % settings.patch_every == 0
-            self.generalized_forces(t, q, q_t, distributions=patches)
-            state["k"] += 1
+            # the element's outputs at the end-of-step state (the recorder solves the patch distributions it keeps)
+            self.generalized_forces(t, q, q_t)
             if recorder is not None:
-                failure = recorder.record(t, self, patches, q)
+                failure = recorder.record(t, self, q)
                 if failure:
                     state["status"], state["message"] = failure.kind, failure.message
                     return False

@@ -15,7 +15,8 @@ def register(subparsers):
         description=("Pick the contact with the largest pressure or traction from a Results file, move its patch "
                      "distributions over a plane-strain rail section for several wheel passages with a Chaboche "
                      "material, and write accumulated strain and the Jiang-Sehitoglu parameter."))
-    p.add_argument("results", metavar="RESULTS", help="Results file (.npz) with stored contact patches")
+    p.add_argument("results", metavar="RESULTS",
+                   help="results file (.h5, or .npz of earlier versions) with stored contact patches")
     p.add_argument("--passages", type=int, default=5, help="number of wheel passages (default 5)")
     p.add_argument("--by", choices=("pressure", "traction"), default="pressure",
                    help="criterion for the worst contact (default pressure)")
@@ -46,7 +47,7 @@ def run(args) -> int:
     except (ValueError, FileNotFoundError, IndexError) as exc:
         print(f"vtsim fe: {exc}", file=sys.stderr)
         return 2
-    labels = results.group_labels("contact")
+    labels = results.patch_labels
     label = labels[j] if j < len(labels) else str(j)
     print(f"worst contact by {args.by}: saved patch step {k}, contact {label}; half-width "
           f"{sequence.half_width * 1e3:.2f} mm, {model.elements_per_half_width(sequence.half_width):.1f} elements "

@@ -102,7 +102,8 @@ class FieldSpec:
     Attributes
     ----------
     kind : str
-        One of ``quantity``, ``quantities``, ``integer``, ``integers``, ``flag``, ``text``, ``path``, ``choice``,
+        One of ``quantity``, ``quantities``, ``integer``, ``integers``, ``flag``, ``text``, ``texts``, ``path``,
+        ``choice``,
         ``table``, ``tables``, ``mapping``, ``variant``, ``variants``, ``quantity_or_table``, ``text_or_table``.
     dimension : str or None
         Named dimension of a quantity (see `vtsim.units.DIMENSIONS`).
@@ -177,6 +178,8 @@ class FieldSpec:
         if self.kind in ("variant", "variants"):
             what = "a table" if self.kind == "variant" else "a list of tables"
             return f"{what} with kind = " + " | ".join(repr(k) for k in self.classes)
+        if self.kind == "texts":
+            return "a list of names"
         return {"flag": "true or false", "text": "a string", "path": "a file path",
                 "text_or_table": "a name or a table"}.get(self.kind, self.kind)
 
@@ -214,6 +217,11 @@ def flag(*, default=MISSING, doc="", key=None):
 def text(*, default=MISSING, doc="", key=None):
     """A free string (a name)."""
     return _field(FieldSpec("text", doc=doc, key=key), default)
+
+
+def texts(*, default=MISSING, doc="", key=None, min_items=1):
+    """A list of non-empty strings (names; a single string is accepted as a list of one), stored as a tuple."""
+    return _field(FieldSpec("texts", doc=doc, key=key, min_items=min_items), default)
 
 
 def path(*, default=MISSING, doc="", key=None):
@@ -314,6 +322,8 @@ def _coerce(spec: FieldSpec, value, key):
         return tuple(one(item) for item in value)
     if spec.kind == "integers" and not isinstance(value, tuple):
         return tuple(value) if hasattr(value, "__iter__") else (value,)
+    if spec.kind == "texts" and not isinstance(value, tuple):
+        return (value,) if isinstance(value, str) else tuple(value)
     return value
 
 
@@ -337,6 +347,9 @@ def _check_value(spec: FieldSpec, value, key):
             raise FieldError(key, value, spec.expected_text())
     elif spec.kind == "choice":
         if value not in spec.choices:
+            raise FieldError(key, value, spec.expected_text())
+    elif spec.kind == "texts":
+        if len(value) < spec.min_items or any(not isinstance(v, str) or not v.strip() for v in value):
             raise FieldError(key, value, spec.expected_text())
 
 
@@ -464,6 +477,12 @@ def _convert(spec: FieldSpec, raw, ctx: BuildContext, dotted: str):
         if not isinstance(raw, str) or not raw.strip():
             raise ParameterError(ctx.file, dotted, raw, "a non-empty string")
         return raw
+    if kind == "texts":
+        items = [raw] if isinstance(raw, str) else _list(spec, raw, ctx, dotted)
+        for i, item in enumerate(items):
+            if not isinstance(item, str) or not item.strip():
+                raise ParameterError(ctx.file, f"{dotted}[{i}]", item, "a non-empty string")
+        return tuple(items)
     if kind == "path":
         if not isinstance(raw, str) or not raw.strip():
             raise ParameterError(ctx.file, dotted, raw, "a file path")
@@ -526,6 +545,8 @@ def _format_value(spec: FieldSpec, value) -> str:
         return "[" + ", ".join(f"{v:.6g}" for v in value) + "]" + (f" {symbol}" if symbol else "")
     if spec.kind in ("integers",):
         return "[" + ", ".join(str(v) for v in value) + "]"
+    if spec.kind == "texts":
+        return "[" + ", ".join(repr(v) for v in value) + "]"
     if isinstance(value, str):
         return value if "\n" in value else repr(value)
     return str(value).lower() if isinstance(value, bool) else str(value)

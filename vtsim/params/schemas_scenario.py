@@ -7,7 +7,7 @@ from __future__ import annotations
 
 from vtsim.params.common import Elastic
 from vtsim.params.schema import (FieldError, Schema, choice, flag, integer, integers, path, quantities, quantity,
-                                 quantity_or_table, schema, table, tables, text, text_or_table, variants)
+                                 quantity_or_table, schema, table, tables, text, text_or_table, texts, variants)
 from vtsim.params.schemas_track import IRREGULARITIES, Layout
 
 FRICTION_RAILS = ("both", "outer", "inner", "left", "right")
@@ -195,13 +195,36 @@ class Run(Schema):
         return self.time_step if self.time_step is not None else SOLVER_PRESETS[self.preset][1]
 
 
+#: Names of ``[output] patch_wheels`` besides wheel labels: the two wheels of the leading wheelset, every wheel.
+PATCH_WHEEL_ALIASES = ("leading", "all")
+
+
 @schema
 class Output(Schema):
-    """What to write: ``results`` file, contact patches every ``patch_every`` steps (0: none), ``plots``."""
+    """What to write: the ``results`` file (``.h5``), the ``plots``, and where contact patch distributions are
+    stored: every ``patch_every``-th output step (0: none) within ``patch_distance`` (two distances along the
+    ``distance`` channel; default the whole run) for the wheels ``patch_wheels`` (wheel labels such as
+    ``"ws1.right"``, ``"leading"`` for the leading wheelset, where curving puts the flange contact, or ``"all"``).
+    The patches of every wheel at every output step would make the file some hundred times larger than its
+    channels."""
 
-    results: str | None = path(default=None, doc="results file (relative to the scenario)")
-    patch_every: int = integer(ge=0, default=10, doc="store contact patches every N steps")
+    results: str | None = path(default=None, doc="results file (.h5; relative to the scenario)")
+    patch_every: int = integer(ge=0, default=10, doc="store contact patches every N output steps")
+    patch_distance: tuple | None = quantities("length", ge=0.0, default=None, min_items=2,
+                                              doc="from, to: distance travelled where patches are stored")
+    patch_wheels: tuple = texts(default=("leading",),
+                                doc="wheels whose patches are stored: labels ('ws1.right'), 'leading' or 'all'")
     plots: bool = flag(default=True, doc="write the standard plots")
+
+    def _validate(self):
+        if self.patch_distance is not None:
+            if len(self.patch_distance) != 2:
+                raise FieldError("patch_distance", self.patch_distance, "two distances: from, to")
+            _increasing("patch_distance", self.patch_distance)
+        aliases = [w for w in self.patch_wheels if w in PATCH_WHEEL_ALIASES]
+        if aliases and len(self.patch_wheels) > 1:
+            raise FieldError("patch_wheels", list(self.patch_wheels),
+                             f"wheel labels, or {aliases[0]!r} alone")
 
 
 @schema

@@ -11,6 +11,8 @@ supported:
 * a curve's ``gauge_widening`` (the contact geometry is tabulated for the nominal gauge);
 * a drive torque on a wheelset that does not exist, or on independent wheels;
 * a run that takes the leading wheel past the end of its layout;
+* ``[output] patch_wheels`` naming a wheel the vehicle does not have, or a ``patch_distance`` window that starts
+  beyond the end of the run (no patch would be stored);
 * a profile file that cannot be read, is truncated, or whose points are not monotonic or cross themselves.
 
 Informational keys are kept and not refused: titles, descriptions, references, [source] tables, the rail section
@@ -24,7 +26,7 @@ from pathlib import Path
 from vtsim.params.schema import FieldError, ParameterError, looks_like_path
 from vtsim.units import UnitError, format_quantity, parse_quantity
 
-__all__ = ["check_supported", "check_profiles", "check_run_length", "with_duration"]
+__all__ = ["check_supported", "check_profiles", "check_run_length", "patch_wheel_indices", "with_duration"]
 
 
 def check_supported(scenario) -> None:
@@ -33,6 +35,7 @@ def check_supported(scenario) -> None:
     _check_track(scenario)
     _check_drive(scenario)
     check_run_length(scenario)
+    _check_output(scenario)
     check_profiles(scenario)
 
 
@@ -78,6 +81,36 @@ def _check_drive(scenario) -> None:
             raise ParameterError(scenario.path, f"drive[{i}].wheelsets",
                                  "all" if drive.wheelsets is None else list(drive.wheelsets),
                                  "solid wheelsets: a drive torque on independent wheels is not modelled")
+
+
+def _check_output(scenario) -> None:
+    from vtsim.params.schemas_scenario import PATCH_WHEEL_ALIASES
+    from vtsim.vehicle.build import build_topology
+
+    out = scenario.output
+    labels = [w.name for w in build_topology(scenario.vehicle).wheels]
+    for i, name in enumerate(out.patch_wheels):
+        if name not in PATCH_WHEEL_ALIASES and name not in labels:
+            raise ParameterError(scenario.path, f"output.patch_wheels[{i}]", name,
+                                 f"a wheel of vehicle {Path(scenario.vehicle_path).stem!r} ("
+                                 f"{', '.join(repr(v) for v in labels)}), 'leading' or 'all'")
+    if out.patch_distance is not None and out.patch_every > 0:
+        run = float(scenario.run_distance)
+        if out.patch_distance[0] > run:
+            raise ParameterError(scenario.path, "output.patch_distance",
+                                 [format_quantity(v, "length") for v in out.patch_distance],
+                                 f"a window that starts within the run ({format_quantity(run, 'length')} "
+                                 "travelled): no patch would be stored")
+
+
+def patch_wheel_indices(names, wheel_labels, wheelsets) -> tuple:
+    """Indices of the wheels ``[output] patch_wheels`` names (``"leading"``: those of the first wheelset)."""
+    if tuple(names) == ("all",):
+        return tuple(range(len(wheel_labels)))
+    if tuple(names) == ("leading",):
+        first = min(wheelsets)
+        return tuple(i for i, ws in enumerate(wheelsets) if ws == first)
+    return tuple(sorted(wheel_labels.index(n) for n in names))
 
 
 def _vehicle_span(vehicle) -> tuple[float, float]:

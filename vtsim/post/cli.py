@@ -27,7 +27,7 @@ def register(subparsers) -> argparse.ArgumentParser:
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
     """The arguments of ``vtsim post`` (also usable on a stand-alone parser)."""
-    p.add_argument("results", help="results file (.npz) written by vtsim")
+    p.add_argument("results", help="results file (.h5, or .npz of earlier versions) written by vtsim")
     p.add_argument("analysis", choices=(*ANALYSES, "all"))
     p.add_argument("--out", default=None, help="output folder (default: <results>_post)")
     p.add_argument("--passages-per-day", type=float, default=150.0, help="vehicle passages a day (default 150)")

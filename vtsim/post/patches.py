@@ -208,22 +208,24 @@ def contact_cases(results, contacts: str | None = None, max_cases: int | None = 
         steps = steps[(dist >= distance_range[0]) & (dist <= distance_range[1])]
     if results.n_saved_patches > 0:
         saved = np.asarray(results.patches["patch.step"], dtype=int)
+        stored = results.patch_slots  # contact slot of each stored patch slot
         use = np.nonzero(np.isin(saved, steps))[0]
         if max_cases is not None and use.size > max_cases:
             use = use[np.linspace(0, use.size - 1, int(max_cases)).round().astype(int)]
         rows, cases = [], []
         for k in use:
             st = saved[k]
-            for c in np.nonzero(slots & active[st])[0]:
-                rows.append((k, c))
-                cases.append((st, c))
+            for p, c in enumerate(stored):
+                if slots[c] and active[st, c]:
+                    rows.append((k, p))
+                    cases.append((st, c))
         if not rows:
-            raise ValueError("no active contact in the saved patch steps for the selected contacts")
-        arrays = {}
-        for key, value in results.patches.items():
-            if key == "patch.step":
-                continue
-            arrays[key] = np.stack([value[k, c] for k, c in rows])
+            raise ValueError("no active contact in the saved patch steps for the selected contacts (patches are "
+                             f"stored for {', '.join(results.patch_labels) or 'no slot'})")
+        # only the saved steps used are read (a results file read lazily holds them on disk)
+        per_step = {k: results.patch_arrays(int(k)) for k in dict.fromkeys(k for k, _ in rows)}
+        first = per_step[rows[0][0]]
+        arrays = {key: np.stack([per_step[k][key][p] for k, p in rows]) for key in first}
         patches = PatchSet.from_arrays(arrays)
         st = np.array([s for s, _ in cases])
         cc = np.array([c for _, c in cases])
