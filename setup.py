@@ -26,7 +26,7 @@ class BuildPyWithData(build_py):
             dst = target / name
             if dst.exists():
                 shutil.rmtree(dst)
-            shutil.copytree(src, dst, ignore=shutil.ignore_patterns("__pycache__", "*.pyc", "*.png", "*.npz"))
+            shutil.copytree(src, dst, ignore=shutil.ignore_patterns("__pycache__", "*.pyc", "*.png", "*.npz", "*.h5"))
 
 
 setup(cmdclass={"build_py": BuildPyWithData})

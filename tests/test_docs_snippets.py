@@ -6,13 +6,15 @@ that its next block reads). Documents are read from the repository, not from an 
 
 Two documents need input a user has and the document does not create:
 
-* ``docs/post.md`` loads the results files of two runs (``run.npz``, ``run2.npz``): the test writes them from the
+* ``docs/post.md`` loads the results files of two runs (``run.h5``, ``run2.h5``): the test writes them from the
   synthetic run of ``tests/post_support.py`` (two realisations);
 * ``docs/contact.md`` shows ``ContactModel.solve`` on the reader's input arrays (``d``, ``A``, ``B``, ``xi``, ...):
   the test defines them for two contacts (the first worked Hertz case of Kalker 1990 app. E, with small creepages).
 
 The README's first block simulates the metro car (about a minute, most of it building the contact tables), so the
-README is marked ``slow``.
+README is marked ``slow``. The documented ways of reading a results file (the literal blocks of the
+:mod:`vtsim.results` docstring and the README's h5py block) run without the simulation too, on a file of the same
+layout written here.
 """
 from __future__ import annotations
 
@@ -51,8 +53,8 @@ def _contact_inputs() -> dict:
 
 def _post_inputs(directory: Path) -> dict:
     """Results files of the ``docs/post.md`` example, from the synthetic run of the post tests."""
-    synthetic_results(with_patches=True, seed=0).save(directory / "run.npz")
-    synthetic_results(with_patches=True, seed=1).save(directory / "run2.npz")
+    synthetic_results(with_patches=True, seed=0).save(directory / "run.h5")
+    synthetic_results(with_patches=True, seed=1).save(directory / "run2.h5")
     return {}
 
 
@@ -87,6 +89,73 @@ def test_document_snippets_run(path, tmp_path, monkeypatch):
             exec(compile(code, f"{path.name}[python block {i}]", "exec"), namespace)
         except Exception as exc:  # the document and block in the failure message
             raise AssertionError(f"{path.name}, python block {i} failed: {exc!r}\n{code}") from exc
+
+
+def literal_blocks(text: str) -> list[str]:
+    """The literal blocks of a reStructuredText docstring: the indented lines after a paragraph ending in ``::``."""
+    import textwrap
+
+    lines = text.splitlines()
+    blocks = []
+    for i, line in enumerate(lines):
+        if not line.rstrip().endswith("::"):
+            continue
+        indent = len(line) - len(line.lstrip())
+        body = []
+        for nxt in lines[i + 1:]:
+            if nxt.strip() and len(nxt) - len(nxt.lstrip()) <= indent:
+                break
+            body.append(nxt)
+        blocks.append(textwrap.dedent("\n".join(body)).strip() + "\n")
+    return blocks
+
+
+def _curving_run(directory: Path) -> None:
+    """A results file as a run of the main job writes it (300 m at 60 km/h, 8 wheels), saved as ``run.h5`` and as
+    ``R400.h5`` (the names the documents read), with synthetic values."""
+    from vtsim.results import Results
+
+    t = np.arange(0.0, 18.0, 0.01)
+    wheels = [f"ws{i}.{side}" for i in range(1, 5) for side in ("left", "right")]
+    q = 51.6e3 + 1e3 * np.sin(t)[:, None] * np.arange(1, 9)
+    res = Results(time=t, channels={"distance": 300.0 / 18.0 * t, "wheel.Q": q, "wheel.Y_over_Q": q / 2e5,
+                                    "contact.normal_force": q[:, :2]},
+                  units={"time": "s", "distance": "m", "wheel.Q": "N", "wheel.Y_over_Q": "1",
+                         "contact.normal_force": "N"},
+                  labels={"wheel": wheels, "contact": ["ws1.left.0", "ws1.right.0"]}, metadata={"status": "completed"})
+    res.save(directory / "run.h5")
+    res.save(directory / "R400.h5")
+
+
+def _standalone_snippets():
+    """The documented ways of reading a results file: the literal blocks of the vtsim.results docstring that read
+    ``run.h5``, and the README's Python blocks that read a results file with h5py."""
+    import vtsim.results
+
+    for i, code in enumerate(literal_blocks(vtsim.results.__doc__)):
+        if "run.h5" in code:
+            yield pytest.param(code, id=f"vtsim.results-{i}")
+    for i, code in enumerate(python_blocks(ROOT / "README.md")):
+        if "h5py" in code:
+            yield pytest.param(code, id=f"README-{i}")
+
+
+def test_the_reading_snippets_are_found():
+    ids = [p.id for p in _standalone_snippets()]
+    assert any(i.startswith("vtsim.results") for i in ids) and any(i.startswith("README") for i in ids), ids
+
+
+@pytest.mark.parametrize("code", list(_standalone_snippets()))
+def test_reading_a_results_file_as_documented(code, tmp_path, monkeypatch):
+    # the snippets that read a results file run on a file written as a run writes it (not slow: no simulation)
+    monkeypatch.chdir(tmp_path)
+    _curving_run(tmp_path)
+    namespace = {"__name__": "snippet_reading"}
+    if "Results.load" in code and "import" not in code.split("Results.load")[0]:
+        from vtsim.results import Results
+
+        namespace["Results"] = Results  # the docstring's own module
+    exec(compile(code, "reading snippet", "exec"), namespace)
 
 
 def _vtsim_modules():

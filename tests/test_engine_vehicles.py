@@ -109,14 +109,22 @@ def test_main_job_from_the_command_line(tmp_path):
 
 def test_patches_are_saved_where_asked(tmp_path):
     scenario = load_scenario("metro_curve_R400")
-    results, path = run_scenario(scenario, out=tmp_path / "p.h5", plots=False, progress=False, duration=0.012)
-    # the main job's default: patches of the leading wheelset, every 10th sample (samples 0 and 10 of 13)
-    assert results.n_saved_patches == 2 and list(results.patches["patch.step"]) == [0, 10]
-    assert results.patch_labels == ["ws1.left.0", "ws1.right.0"]
+    # every 5th sample within 0.05-0.2 m travelled, of one wheel: at 60 km/h sample i (1 ms apart) is at
+    # 16.7 i mm, so samples 3 to 12 lie in the window and 5 and 10 of them are stored
+    output = scenario.output.replace(patch_every=5, patch_distance=(0.05, 0.2), patch_wheels=("ws2.right",))
+    results, path = run_scenario(scenario.with_settings(output=output), out=tmp_path / "p.h5", plots=False,
+                                 progress=False, duration=0.014)
+    assert list(results.patches["patch.step"]) == [5, 10]
+    assert results.patch_labels == ["ws2.right.0"]
     ps = results.patch_set(0)
-    assert ps.pressure.shape[0] == 2
+    assert ps.pressure.shape[0] == 1
     back = Results.load(path)
     assert back.patch_labels == results.patch_labels and back.n_saved_patches == 2
+    assert results.metadata["patches"]["wheels"] == ["ws2.right"]
+    # the default of the main job: the leading wheelset in the circular curve only
+    default = scenario.output
+    assert default.patch_every == 10 and default.patch_distance == (100.0, 230.0)
+    assert default.patch_wheels == ("leading",)
     # the patch of a loaded tread contact carries the wheel's normal force
     j = int(np.argmax(ps.normal_force))
     assert np.sum(ps.pressure[j] * ps.area[j]) == pytest.approx(ps.normal_force[j], rel=0.02)

@@ -65,7 +65,7 @@ def _results(tmp_path=None, n_saved=9, spacing=0.5e-3):
                   units={"distance": "m", "contact.normal_force": "N"}, labels={"contact": ["ws1.left.0", "ws1.right.0"]},
                   metadata={"scenario": "synthetic"}, patches=arrays)
     if tmp_path is not None:
-        return res, res.save(tmp_path / "run.npz")
+        return res, res.save(tmp_path / "run.h5")
     return res
 
 
@@ -129,6 +129,6 @@ def test_cli_fe_runs_on_a_synthetic_results_file(tmp_path, capsys):
     fe = FEResult.load(out)
     assert fe.metadata["contact"] == "ws1.left.0" and fe.n_passages == 1
     # bad input: a file that does not exist gives exit code 2 and a message
-    bad = parser.parse_args(["fe", str(tmp_path / "missing.npz")])
+    bad = parser.parse_args(["fe", str(tmp_path / "missing.h5")])
     assert run(bad) == 2
     assert "does not exist" in capsys.readouterr().err

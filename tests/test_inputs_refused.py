@@ -256,7 +256,7 @@ def test_bad_out_path_is_refused_before_the_run(tmp_path, monkeypatch, capsys):
     monkeypatch.setattr(simulation, "simulate", no_run)
     blocker = tmp_path / "file.txt"
     blocker.write_text("not a folder")
-    code = cli.main(["run", "metro_curve_R400", "--out", str(blocker / "sub" / "r.npz"), "--quiet"])
+    code = cli.main(["run", "metro_curve_R400", "--out", str(blocker / "sub" / "r.h5"), "--quiet"])
     err = capsys.readouterr().err
     assert code == 2 and "--out" in err and "output.results" in err and str(blocker) in err
     assert "is a file, not a folder" in err
@@ -276,9 +276,9 @@ def test_results_are_saved_to_a_fallback_when_the_target_fails(tmp_path, monkeyp
     monkeypatch.chdir(tmp_path)
     blocker = tmp_path / "file.txt"
     blocker.write_text("")
-    path, note = save_results(_results(), blocker / "r.npz")
-    assert path == tmp_path / "r.npz" and path.is_file()
-    assert str(blocker / "r.npz") in note and str(path) in note
+    path, note = save_results(_results(), blocker / "r.h5")
+    assert path == tmp_path / "r.h5" and path.is_file()
+    assert str(blocker / "r.h5") in note and str(path) in note
     assert Results.load(path).metadata["results_file"] == str(path)
 
 
@@ -291,7 +291,7 @@ def test_interrupted_run_is_saved_and_exits_130(tmp_path, monkeypatch, capsys):
         return r
 
     monkeypatch.setattr(simulation, "simulate", interrupted)
-    out = tmp_path / "run.npz"
+    out = tmp_path / "run.h5"
     code = cli.main(["run", "metro_curve_R400", "--out", str(out), "--quiet", "--no-plots"])
     err = capsys.readouterr().err
     assert code == 130 and out.is_file()

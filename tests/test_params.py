@@ -208,7 +208,7 @@ def test_scenario_relative_paths_profiles_and_schedules():
     # Time over the profile (hand integral): v = 10 + s/10 on 0..100 m gives 10 ln 2 s, then 100 m at 20 m/s, 5 s.
     assert s.run_duration == pytest.approx(10 * math.log(2) + 5.0, rel=1e-4)
     assert (s.run.solver_name, s.run.step) == ("RK44", 5e-5)
-    assert s.output.results == str(DATA / "out/run.npz")
+    assert s.output.results == str(DATA / "out/run.h5")
     drive = s.drive[0]
     assert drive.wheelsets == (1, 2) and isinstance(drive.torque, TorqueSchedule)
     assert drive.torque.torque == pytest.approx((0.0, -3000.0))

@@ -138,3 +138,37 @@ def test_key_lines_are_found_in_arrays_of_tables_and_inline_tables():
     assert _locate(text, "modules[1].carbody.mass") == 6
     assert _locate(text, "layout.sections[0].kind") == 8
     assert _locate(text, "layout.direction") == 7  # missing: its table header
+
+
+def _scenario_with_output(tmp_path, output: str) -> Path:
+    scenario = tmp_path / "s.toml"
+    scenario.write_text('vehicle = "metro_b"\ntrack = "rigid_cn60"\nlayout = "curves_yang2022:R400"\n'
+                        '[run]\ndistance = "300 m"\npreset = "fast"\n[output]\n' + output)
+    return scenario
+
+
+def test_patch_output_keys(tmp_path):
+    s = load_scenario(_scenario_with_output(tmp_path, 'patch_distance = ["100 m", "0.23 km"]\n'
+                                                      'patch_wheels = ["ws1.right", "ws2.right"]\n'))
+    assert s.output.patch_distance == (100.0, 230.0) and s.output.patch_wheels == ("ws1.right", "ws2.right")
+    s = load_scenario(_scenario_with_output(tmp_path, 'patch_wheels = "all"\n'))
+    assert s.output.patch_wheels == ("all",) and s.output.patch_distance is None
+    assert load_scenario(_scenario_with_output(tmp_path, "")).output.patch_wheels == ("leading",)
+
+
+@pytest.mark.parametrize("output, key, expected", [
+    ('patch_wheels = ["ws1.rigth"]\n', "output.patch_wheels[0]", "a wheel of vehicle 'metro_b'"),
+    ('patch_wheels = ["ws5.left"]\n', "output.patch_wheels[0]", "'ws4.right'"),
+    ('patch_wheels = ["ws1.left", "all"]\n', "output.patch_wheels", "wheel labels, or 'all' alone"),
+    ('patch_wheels = [1, 2]\n', "output.patch_wheels[0]", "a non-empty string"),
+    ('patch_distance = ["230 m", "100 m"]\n', "output.patch_distance", "strictly increasing"),
+    ('patch_distance = ["100 m"]\n', "output.patch_distance", "at least 2"),
+    ('patch_distance = ["100 m", "200 m", "250 m"]\n', "output.patch_distance", "two distances"),
+    ('patch_distance = [100, "200 s"]\n', "output.patch_distance[1]", "length (m)"),
+    ('patch_distance = ["400 m", "500 m"]\n', "output.patch_distance", "starts within the run (300 m"),
+])
+def test_bad_patch_output_keys_name_file_key_and_expectation(tmp_path, output, key, expected):
+    with pytest.raises(ParameterError) as err:
+        load_scenario(_scenario_with_output(tmp_path, output))
+    message = str(err.value)
+    assert "s.toml" in message and key in message and expected in message, message

@@ -25,8 +25,8 @@ def _parse(argv):
 @pytest.fixture(scope="module")
 def saved(tmp_path_factory):
     d = tmp_path_factory.mktemp("post")
-    return {"patches": synthetic_results(with_patches=True).save(d / "with_patches.npz"),
-            "scalars": synthetic_results(with_patches=False).save(d / "scalars.npz")}
+    return {"patches": synthetic_results(with_patches=True).save(d / "with_patches.h5"),
+            "scalars": synthetic_results(with_patches=False).save(d / "scalars.h5")}
 
 
 def test_all_analyses_with_plots(saved, tmp_path, capsys):
@@ -80,11 +80,11 @@ def test_cli_numbers_equal_the_python_api(saved, tmp_path):
 
 
 def test_missing_file_and_missing_channels(tmp_path, capsys):
-    assert cli.run(_parse([str(tmp_path / "nope.npz"), "wear"])) == 2
+    assert cli.run(_parse([str(tmp_path / "nope.h5"), "wear"])) == 2
     t = np.arange(3.0)
     bare = Results(time=t, channels={"contact.normal_force": np.ones((3, 1)), "contact.force_x": np.zeros((3, 1)),
                                      "contact.force_y": np.zeros((3, 1))}, labels={"contact": ["ws1.left.0"]})
-    path = bare.save(tmp_path / "bare.npz")
+    path = bare.save(tmp_path / "bare.h5")
     assert cli.run(_parse([str(path), "ratchetting", "--out", str(tmp_path / "o"), "--no-plots"])) == 1
     assert "semi_axis_a" in capsys.readouterr().out
 
@@ -92,7 +92,7 @@ def test_missing_file_and_missing_channels(tmp_path, capsys):
 def test_two_rails_get_their_own_maps(tmp_path):
     res = synthetic_results(with_patches=True)
     res.labels = {"contact": ["ws1.left.0", "ws1.left.1", "ws1.right.0", "ws1.right.1"]}
-    path = res.save(tmp_path / "two_rails.npz")
+    path = res.save(tmp_path / "two_rails.h5")
     out = tmp_path / "out"
     assert cli.run(_parse([str(path), "wear", "--out", str(out), "--max-cases", "2", "--no-plots"])) == 0
     assert (out / "wear_left.npz").is_file() and (out / "wear_right.npz").is_file()

@@ -159,3 +159,24 @@ def test_files_that_are_not_results_are_refused(tmp_path):
         f.attrs["format_version"] = FORMAT_VERSION + 1
     with pytest.raises(ValueError, match="a newer vtsim wrote it"):
         Results.load(newer)
+
+
+def test_patches_of_some_slots_map_to_their_contacts(tmp_path):
+    from vtsim.post.patches import contact_cases
+
+    full = synthetic_results(with_patches=True)
+    # the patches of the leading wheel only (its tread and flange, slots 0 and 1 of the contact labels)
+    part = synthetic_results(with_patches=True)
+    part.patches = {k: (v[:, :2] if k != "patch.step" else v) for k, v in part.patches.items()}
+    part.patches["patch.slot"] = np.array([0, 1])
+    assert part.patch_labels == ["ws1.left.0", "ws1.left.1"]
+    back = Results.load(part.save(tmp_path / "part.h5"))
+    for res in (part, back):
+        cases = contact_cases(res)
+        ref = contact_cases(full, contacts="ws1.")
+        assert set(cases.wheel) == {"ws1.left"}
+        assert np.array_equal(cases.step, ref.step) and np.array_equal(cases.kind, ref.kind)
+        np.testing.assert_allclose(cases.patches.normal_force, ref.patches.normal_force, rtol=2.0 ** -24)
+        np.testing.assert_allclose(cases.y_rail, ref.y_rail, rtol=2.0 ** -24)
+    with pytest.raises(ValueError, match="patches are stored for ws1.left.0, ws1.left.1"):
+        contact_cases(back, contacts="ws2.")

@@ -13,9 +13,11 @@ any language with an HDF5 library):
 * group ``patch`` with the contact patch distributions, where stored (see below).
 
 Every dataset carries its SI unit as attribute ``units``; the datasets of a group carry the item labels as
-attribute ``labels`` (the group too). Datasets are chunked along time and compressed (gzip level 4 with the
-shuffle filter: 20-30 % smaller files than lzf for the same read time on the main job), so reading one channel
-or a window of samples reads only those chunks.
+attribute ``labels`` (the group too). Datasets are chunked along time (chunks of about 256 kB) and compressed
+with gzip level 4 and the shuffle filter, so reading one channel or a window of samples reads only those chunks.
+Measured on the main job's file: 29 MB, against 35 MB with lzf and shuffle, 42 MB with gzip without shuffle and
+27 MB with gzip level 6, at the same read time (about 5 ms for ``contact.normal_force``); gzip is built into
+every HDF5 library (Matlab's too), lzf only into h5py.
 
 Number types: ``time``, ``distance`` and ``body.s`` are float64 (a track position of some kilometres resolved to
 the micrometre needs more than float32's 7 significant digits). Every other channel is stored as float32: forces

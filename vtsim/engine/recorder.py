@@ -515,6 +515,11 @@ class Recorder:
             d = self._tbuf[i, 1]
             if po.distance is None or po.distance[0] <= d <= po.distance[1]:
                 self._store_patches(i, last)
+        return self._watch(i, t, out)
+
+    def _watch(self, i, t, out) -> Failure | None:
+        """The failure watch of the written sample ``i`` (``out``: the element's flat output, for the wheels'
+        track positions)."""
         code = check_kernel(i, t, out, self._lay, self._wbuf, self._bbuf, self.q_static, self.body_masses,
                             self._limits, self._state, self._above_yq, self._no_contact, self._last_lift,
                             self._history, self._cbuf, self._res)

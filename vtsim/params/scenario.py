@@ -260,6 +260,13 @@ class Scenario:
                      f"{format_quantity(self.run_distance, 'length')}, solver {r.solver_name}, "
                      f"step {format_quantity(r.step, 'time')}" + (f" (preset {r.preset})" if r.preset else ""))
         o = self.output
-        lines.append(f"output    {o.results or '(default results file)'}, patches every {o.patch_every} steps, "
+        if o.patch_every:
+            where = "" if o.patch_distance is None else (
+                f" from {format_quantity(o.patch_distance[0], 'length')} to "
+                f"{format_quantity(o.patch_distance[1], 'length')}")
+            patches = f"patches every {o.patch_every} steps{where} of wheels {', '.join(o.patch_wheels)}"
+        else:
+            patches = "no patches"
+        lines.append(f"output    {o.results or '(default results file)'}, {patches}, "
                      f"plots {'on' if o.plots else 'off'}")
         return "\n".join(lines)
