@@ -15,9 +15,10 @@ any language with an HDF5 library):
 Every dataset carries its SI unit as attribute ``units``; the datasets of a group carry the item labels as
 attribute ``labels`` (the group too). Datasets are chunked along time (chunks of about 256 kB) and compressed
 with gzip level 4 and the shuffle filter, so reading one channel or a window of samples reads only those chunks.
-Measured on the main job's file: 29 MB, against 35 MB with lzf and shuffle, 42 MB with gzip without shuffle and
-27 MB with gzip level 6, at the same read time (about 5 ms for ``contact.normal_force``); gzip is built into
-every HDF5 library (Matlab's too), lzf only into h5py.
+Measured on the main job's file (18 s at 1 ms, the leading wheelset's patches every 10th step in the curve):
+17 MB, against 20 MB with lzf and shuffle, 29 MB with gzip without shuffle and 16 MB with gzip level 6, at the
+same read time (5-10 ms for ``contact.normal_force``); gzip is built into every HDF5 library (Matlab's too), lzf
+only into h5py.
 
 Number types: ``time``, ``distance`` and ``body.s`` are float64 (a track position of some kilometres resolved to
 the micrometre needs more than float32's 7 significant digits). Every other channel is stored as float32: forces
@@ -91,7 +92,8 @@ from pathlib import Path
 
 import numpy as np
 
-from vtsim.contact.patch import GRID_FIELDS, SCALAR_FIELDS, PatchSet
+# vtsim.contact (the patch type) is imported where a patch is built: reading a file's channels does not load the
+# contact package and its compiled kernels (about 2 s)
 
 METADATA_KEY = "__metadata__"
 #: Value of the root attribute ``format`` of a vtsim results file, and the version of its layout.
@@ -348,8 +350,11 @@ class Results:
         return {key: np.asarray(value[k]) for key, value in self.patches.items()
                 if key not in ("patch.step", "patch.slot")}
 
-    def patch_set(self, k: int) -> PatchSet:
-        """The :class:`PatchSet` of the stored contact slots (:attr:`patch_labels`) at saved patch step ``k``."""
+    def patch_set(self, k: int):
+        """The :class:`vtsim.contact.patch.PatchSet` of the stored contact slots (:attr:`patch_labels`) at saved
+        patch step ``k``."""
+        from vtsim.contact.patch import PatchSet
+
         return PatchSet.from_arrays(self.patch_arrays(k))
 
     # ------------------------------------------------------------------------------------------------- files
@@ -509,6 +514,8 @@ def _write_hdf5(path, time, channels, patches, meta, units, labels):
             contact = list(labels.get("contact", []))
             if slot is not None and contact:
                 g.attrs["labels"] = np.array([contact[j] for j in np.asarray(slot, dtype=int)], dtype=object)
+            from vtsim.contact.patch import GRID_FIELDS, SCALAR_FIELDS
+
             for name, array in patches.items():
                 field_name = name.partition(".")[2]
                 unit = {**SCALAR_FIELDS, **GRID_FIELDS}.get(field_name, "1")
@@ -598,4 +605,4 @@ def _json_default(obj):
     raise TypeError(f"not JSON-serialisable: {type(obj).__name__}")
 
 
-__all__ = ["Results", "METADATA_KEY", "FORMAT", "FORMAT_VERSION", "SCALAR_FIELDS", "GRID_FIELDS"]
+__all__ = ["Results", "METADATA_KEY", "FORMAT", "FORMAT_VERSION"]
