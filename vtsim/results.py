@@ -131,9 +131,9 @@ def _dataset_path(name: str) -> str:
 class _FileArrays(Mapping):
     """Channels (or patch arrays) of an HDF5 results file, read on first access and then kept.
 
-    The file is opened for each read (no handle stays open: the file can be moved or overwritten meanwhile; a read
-    after it was replaced by another run's file is refused, see :meth:`_Store.open`). ``rows`` restricts every
-    array to a range of its first axis (a window of samples).
+    The file is opened for each read: no handle stays open, so the file is not locked and can be written over (by
+    :meth:`Results.save` of this very object too); a read after it was replaced by another run's file is refused
+    (:meth:`_Store.open`). ``rows`` restricts every array to a range of its first axis (a window of samples).
     """
 
     def __init__(self, store, names, rows=slice(None), as_float64=True):

@@ -914,8 +914,8 @@ class FastLast(Mapping):
 
     def solve_patches(self, distributions=True, live=None):
         """Solve the loaded slots (or the loaded slots ``live`` of them, see :meth:`contact_input`) again with
-        :meth:`vtsim.contact.ContactModel.solve` (with the cell distributions by default); the patches of all
-        loaded slots are kept as ``self["patches"]``."""
+        :meth:`vtsim.contact.ContactModel.solve` (with the cell distributions by default); when all loaded slots
+        are solved, the result is kept as ``self["patches"]``."""
         live = self["live"] if live is None else np.asarray(live)
         if not live.size:
             if live is self["live"]:

@@ -2,9 +2,9 @@
 
 A sample is one call of a compiled kernel (:func:`record_kernel`) that reads the flat output of the element
 evaluation (:class:`vtsim.engine.fast_element.FastLast`) and the body coordinates, projects the bodies on the track,
-writes every channel into preallocated arrays and evaluates the failure limits; Python only formats a message when
-a limit is exceeded. No objects are built per sample: the cost is a few microseconds, against some hundred of one
-force evaluation. :meth:`Recorder.channels` returns the arrays cut to the samples actually taken, so a run that
+writes every channel into preallocated arrays, and a second one (:func:`check_kernel`) evaluates the failure limits;
+Python only formats a message when a limit is exceeded. No objects are built per sample: a sample costs some ten
+microseconds, a twentieth of one force evaluation of the metro car (``benchmarks/bench_recorder.py``). :meth:`Recorder.channels` returns the arrays cut to the samples actually taken, so a run that
 stops early keeps everything computed until then, and to the contact slots that were in contact at least once.
 
 Patch distributions are stored only where asked (:class:`PatchOutput`): on every ``every``-th sample, within a
@@ -142,8 +142,9 @@ def record_kernel(i, out, lay, q, q_t0, reference_positions, s_body, first, trk,
         +1 left wheel, -1 right wheel.
     q_static : ndarray (W,), N
     tbuf, cbuf, wbuf, bbuf : ndarray
-        ``(cap, 2)`` time-independent per-sample values (mean wheel track position, m; spare), ``(cap, 21, W K)``
-        contact, ``(cap, 6, W)`` wheel and ``(cap, 6, B)`` body channels (rows as the unit tables of the module).
+        ``(cap, 2)``: mean track position of the wheels (m, written here) and ``distance`` (m, written by the
+        caller); ``(cap, 21, W K)`` contact, ``(cap, 6, W)`` wheel and ``(cap, 6, B)`` body channels (rows in the
+        order of the unit tables of the module).
     ever : ndarray (W K,) of uint8
         Set where a slot is loaded (kept for the output).
     """
