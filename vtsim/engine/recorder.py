@@ -3,8 +3,8 @@
 A sample is one call of a compiled kernel (:func:`record_kernel`) that reads the flat output of the element
 evaluation (:class:`vtsim.engine.fast_element.FastLast`) and the body coordinates, projects the bodies on the track,
 writes every channel into preallocated arrays, and a second one (:func:`check_kernel`) evaluates the failure limits;
-Python only formats a message when a limit is exceeded. No objects are built per sample: a sample costs some ten
-microseconds, a twentieth of one force evaluation of the metro car (``benchmarks/bench_recorder.py``). :meth:`Recorder.channels` returns the arrays cut to the samples actually taken, so a run that
+Python only formats a message when a limit is exceeded. No objects are built per sample: a sample of the metro car
+costs 30-80 microseconds, a tenth to a fifth of one of its force evaluations (``benchmarks/bench_recorder.py``). :meth:`Recorder.channels` returns the arrays cut to the samples actually taken, so a run that
 stops early keeps everything computed until then, and to the contact slots that were in contact at least once.
 
 Patch distributions are stored only where asked (:class:`PatchOutput`): on every ``every``-th sample, within a
