@@ -154,6 +154,8 @@ def test_patch_output_keys(tmp_path):
     s = load_scenario(_scenario_with_output(tmp_path, 'patch_wheels = "all"\n'))
     assert s.output.patch_wheels == ("all",) and s.output.patch_distance is None
     assert load_scenario(_scenario_with_output(tmp_path, "")).output.patch_wheels == ("leading",)
+    # a window beyond the end of the run is accepted (a shortened run stores no patches)
+    assert load_scenario(_scenario_with_output(tmp_path, 'patch_distance = ["400 m", "500 m"]\n'))
 
 
 @pytest.mark.parametrize("output, key, expected", [
@@ -165,7 +167,6 @@ def test_patch_output_keys(tmp_path):
     ('patch_distance = ["100 m"]\n', "output.patch_distance", "at least 2"),
     ('patch_distance = ["100 m", "200 m", "250 m"]\n', "output.patch_distance", "two distances"),
     ('patch_distance = [100, "200 s"]\n', "output.patch_distance[1]", "length (m)"),
-    ('patch_distance = ["400 m", "500 m"]\n', "output.patch_distance", "starts within the run (300 m"),
 ])
 def test_bad_patch_output_keys_name_file_key_and_expectation(tmp_path, output, key, expected):
     with pytest.raises(ParameterError) as err:

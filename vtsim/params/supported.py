@@ -11,8 +11,8 @@ supported:
 * a curve's ``gauge_widening`` (the contact geometry is tabulated for the nominal gauge);
 * a drive torque on a wheelset that does not exist, or on independent wheels;
 * a run that takes the leading wheel past the end of its layout;
-* ``[output] patch_wheels`` naming a wheel the vehicle does not have, or a ``patch_distance`` window that starts
-  beyond the end of the run (no patch would be stored);
+* ``[output] patch_wheels`` naming a wheel the vehicle does not have (a ``patch_distance`` window beyond the end
+  of a shortened run is accepted: that run stores no patches);
 * a profile file that cannot be read, is truncated, or whose points are not monotonic or cross themselves.
 
 Informational keys are kept and not refused: titles, descriptions, references, [source] tables, the rail section
@@ -94,13 +94,6 @@ def _check_output(scenario) -> None:
             raise ParameterError(scenario.path, f"output.patch_wheels[{i}]", name,
                                  f"a wheel of vehicle {Path(scenario.vehicle_path).stem!r} ("
                                  f"{', '.join(repr(v) for v in labels)}), 'leading' or 'all'")
-    if out.patch_distance is not None and out.patch_every > 0:
-        run = float(scenario.run_distance)
-        if out.patch_distance[0] > run:
-            raise ParameterError(scenario.path, "output.patch_distance",
-                                 [format_quantity(v, "length") for v in out.patch_distance],
-                                 f"a window that starts within the run ({format_quantity(run, 'length')} "
-                                 "travelled): no patch would be stored")
 
 
 def patch_wheel_indices(names, wheel_labels, wheelsets) -> tuple:
