@@ -8,8 +8,8 @@ loads or compiles the numba kernels) and reports, measured in the same process:
 * microseconds per force evaluation (``VehicleModel.generalized_forces``, the element plus suspension and drive);
 * their ratio.
 
-``--patches`` stores patch distributions on every ``patch_every``-th sample of all wheels (the old default of the
-main job), to see their share.
+``--patch-every N`` stores patch distributions on every N-th sample (of the scenario's ``patch_wheels`` within its
+``patch_distance``), to see their share.
 
 Run:  python benchmarks/bench_recorder.py [--duration 0.3] [--patch-every 10]
 """
