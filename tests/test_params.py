@@ -182,7 +182,7 @@ def test_scenario_metro_r400():
     assert s.run_duration == pytest.approx(300 / (60 / 3.6))
     assert s.material.rail.youngs_modulus == pytest.approx(209e9)  # from the CN60 rail when [material] is absent
     text = s.describe()
-    for part in ("metro_b", "R400", "400 m", "0.105 m", "16.6667 m/s", "RK44", "coasting"):
+    for part in ("metro_b", "R400", "400 m", "0.105 m", "16.6667 m/s", "GeneralizedAlpha", "coasting"):
         assert part in text, part
 
 
