@@ -5,7 +5,9 @@ Every compiled kernel of vtsim is declared with :func:`kernel` (``numba.njit`` w
 calls a kernel of another module keeps the machine code of the old callee after that module was edited, and
 silently computes with it (a known limitation of numba, its GitHub report no. 1833). vtsim therefore stamps the cache of every kernel with one hash of
 *all* the source files of the package that hold kernels (:data:`KERNEL_PACKAGES`): editing any of them recompiles
-every kernel on the next import (about 40 s), so a developer can never run stale machine code.
+every kernel on the next import (one to two minutes), so a developer can never run stale machine code. The stamp
+is made of file names relative to the package and file contents only, no paths or modification times: the machine
+code that the package build compiles (:mod:`vtsim._precompile`) stays valid when it is installed elsewhere.
 
 Set ``NUMBA_DISABLE_JIT=1`` to run the very same kernels as plain Python (slow, but every line can be stepped
 through in a debugger).
@@ -72,7 +74,10 @@ if _caching is not None:
             return getattr(self._inner, name)
 
         def get_source_stamp(self):
-            return ("vtsim", source_stamp(), self._inner.get_source_stamp())
+            # The package hash alone: it covers the content of this kernel's file (and of every other kernel
+            # file), while numba's own stamp is, depending on its version, the file's modification time and size,
+            # which change when a built package is installed and would throw away the machine code it ships.
+            return ("vtsim", source_stamp())
 
         @classmethod
         def from_function(cls, py_func, py_file):
