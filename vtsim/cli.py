@@ -1,7 +1,7 @@
 """The ``vtsim`` command line: a thin layer over the library.
 
-Sub-commands: ``list``, ``show NAME``, ``check SCENARIO``, ``run SCENARIO``, ``plot RESULTS``, ``post RESULTS ...``
-and ``fe RESULTS``. ``python -m vtsim`` is the same program.
+Sub-commands: ``list``, ``show NAME``, ``check SCENARIO``, ``run SCENARIO``, ``plot RESULTS``, ``cache [clear]``,
+``post RESULTS ...`` and ``fe RESULTS``. ``python -m vtsim`` is the same program.
 """
 from __future__ import annotations
 
@@ -96,6 +96,21 @@ def _cmd_plot(args) -> int:
     return 0
 
 
+def _cmd_cache(args) -> int:
+    from vtsim.geometry import table_cache
+
+    if args.action == "clear":
+        n, size = table_cache.clear()
+        print(f"removed {n} cached contact table{'s' if n != 1 else ''} ({size / 1e6:.0f} MB) from "
+              f"{table_cache.cache_dir()}")
+        return 0
+    state = table_cache.info()
+    print(f"folder:  {state['folder']}{'' if state['enabled'] else '  (off: VTSIM_TABLE_CACHE=0)'}")
+    print(f"tables:  {state['tables']}, {state['bytes'] / 1e6:.0f} MB of at most {state['limit'] / 1e6:.0f} MB "
+          "(VTSIM_CACHE_MAX_MB)")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser with every sub-command."""
     parser = argparse.ArgumentParser(
@@ -145,6 +160,14 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("results", help="results file (.npz) written by 'vtsim run'")
     p.add_argument("--out", default=None, help="folder for the figures (default: beside the results file)")
     p.set_defaults(func=_cmd_plot)
+
+    p = sub.add_parser("cache", help="show or clear the cache of contact tables",
+                       description="Runs keep the contact table of each wheel-rail pair in a cache folder "
+                                   "($VTSIM_CACHE_DIR, else $XDG_CACHE_HOME/vtsim, else ~/.cache/vtsim) and load it "
+                                   "instead of building it again. 'info' shows the folder and its size, 'clear' "
+                                   "deletes the tables. VTSIM_TABLE_CACHE=0 turns the cache off.")
+    p.add_argument("action", nargs="?", choices=["info", "clear"], default="info", help="what to do (info)")
+    p.set_defaults(func=_cmd_cache)
 
     for module_name in PLUGIN_MODULES:
         try:

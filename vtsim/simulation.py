@@ -99,15 +99,18 @@ def build_pair(scenario):
 def build_geometry(scenario):
     """Wheel–rail pair (:func:`build_pair`) and contact table of the scenario's vehicle on its track.
 
+    The table comes from the user's cache when an earlier run built it for the same profiles, pair parameters, grid
+    and geometry code (:mod:`vtsim.geometry.table_cache`; ``VTSIM_TABLE_CACHE=0`` builds it every time).
+
     Returns
     -------
     pair : vtsim.geometry.WheelRailPair
     table : vtsim.geometry.table.ContactTable
     """
-    from vtsim.geometry.table import ContactTable
+    from vtsim.geometry.table_cache import cached_table
 
     pair = build_pair(scenario)
-    return pair, ContactTable.build(pair, TABLE_DY, TABLE_N_DY, TABLE_YAW, TABLE_N_YAW)
+    return pair, cached_table(pair, TABLE_DY, TABLE_N_DY, TABLE_YAW, TABLE_N_YAW)
 
 
 def build_contact_model(scenario, layout):
