@@ -5,17 +5,25 @@ Every compiled kernel of vtsim is declared with :func:`kernel` (``numba.njit`` w
 calls a kernel of another module keeps the machine code of the old callee after that module was edited, and
 silently computes with it (a known limitation of numba, its GitHub report no. 1833). vtsim therefore stamps the cache of every kernel with one hash of
 *all* the source files of the package that hold kernels (:data:`KERNEL_PACKAGES`): editing any of them recompiles
-every kernel on the next import (one to two minutes), so a developer can never run stale machine code. The stamp
-is made of file names relative to the package and file contents only, no paths or modification times: the machine
-code that the package build compiles (:mod:`vtsim._precompile`) stays valid when it is installed elsewhere.
+every kernel on the next import (one to two minutes), so a developer can never run stale machine code.
+
+The package build compiles the kernels and ships numba's cache files inside the package (:mod:`vtsim._precompile`),
+so the first run after installing loads them. That works because the stamp is made of file names relative to the
+package and file contents only, no paths or modification times. Where the installed package is read-only, numba
+caches in the user's folder instead; the shipped files are copied there on import (when they are fresh), so that
+such an installation does not compile either.
 
 Set ``NUMBA_DISABLE_JIT=1`` to run the very same kernels as plain Python (slow, but every line can be stepped
 through in a debugger).
 """
 from __future__ import annotations
 
+import glob
 import hashlib
 import os
+import pickle
+import shutil
+import sys
 from functools import lru_cache
 from pathlib import Path
 
@@ -88,8 +96,59 @@ if _caching is not None:
                     continue
                 inner = other.from_function(py_func, py_file)
                 if inner is not None:
+                    _seed_from_package(py_func, py_file, inner)
                     return cls(inner)
             return None
+
+    def _index_is_fresh(path: Path) -> bool:
+        """True when the numba index file ``path`` was written by this numba for the current kernel sources."""
+        try:
+            with open(path, "rb") as f:
+                if pickle.load(f) != numba.__version__:
+                    return False
+                stamp, _ = pickle.loads(f.read())
+        except Exception:  # noqa: BLE001 - missing, unreadable or foreign: not fresh
+            return False
+        return stamp == ("vtsim", source_stamp())
+
+    def _copy_atomic(src: Path, dst: Path) -> None:
+        tmp = dst.with_name(f"{dst.name}.tmp.{os.getpid()}")
+        try:
+            shutil.copyfile(src, tmp)
+            os.replace(tmp, dst)
+        except BaseException:
+            tmp.unlink(missing_ok=True)
+            raise
+
+    def _seed_from_package(py_func, py_file, inner) -> None:
+        """Copy the machine code shipped in the package's own ``__pycache__`` to where numba will look for it.
+
+        numba keeps a kernel's cache next to its source only when that folder is writable; in a read-only
+        installation (a system-wide install run by a user, a read-only container layer) it uses the user-wide
+        cache folder (or ``NUMBA_CACHE_DIR``) and would compile every kernel again. When the shipped index is fresh
+        (this numba, these sources) and the folder numba chose holds no fresh index of this kernel, the shipped
+        data files, then the index, are copied there. Never raises: without the copy the kernel just compiles.
+        """
+        try:
+            shipped = Path(py_file).resolve().parent / "__pycache__"
+            target = Path(inner.get_cache_path())
+            if not shipped.is_dir() or target.resolve() == shipped:
+                return
+            # numba's file names of this kernel (CacheImpl.get_filename_base)
+            modname = os.path.splitext(os.path.basename(py_file))[0]
+            fullname = f"{modname}.{py_func.__qualname__}".replace("<", "").replace(">", "")
+            base = (f"{fullname}-{inner.get_disambiguator()}.py{sys.version_info[0]}{sys.version_info[1]}"
+                    f"{getattr(sys, 'abiflags', '')}")
+            index = shipped / f"{base}.nbi"
+            if not index.is_file() or _index_is_fresh(target / index.name) or not _index_is_fresh(index):
+                return
+            target.mkdir(parents=True, exist_ok=True)
+            # the data files first: a concurrent process never reads an index whose data files are missing
+            for data in shipped.glob(f"{glob.escape(base)}.*.nbc"):
+                _copy_atomic(data, target / data.name)
+            _copy_atomic(index, target / index.name)
+        except Exception:  # noqa: BLE001 - best effort (see the docstring)
+            return
 
     if PackageStampLocator not in _IMPL._locator_classes:
         _IMPL._locator_classes.insert(0, PackageStampLocator)
