@@ -76,3 +76,36 @@ def test_edit_of_a_callee_in_another_file_recompiles_the_caller(tmp_path):
     kalker.write_text(src.replace("    fx = -G * ab * c11 * xi\n", "    fx = -2.0 * G * ab * c11 * xi\n", 1))
     second = run()
     assert abs(second / first - 2.0) < 0.05, (first, second)
+
+
+
+_HITS = _CALL.replace("import shen_hedrick_elkins", "import shen_hedrick_elkins, shen_patch") + """
+print(sum(shen_patch.stats.cache_hits.values()), sum(shen_patch.stats.cache_misses.values()))
+"""
+
+
+def test_shipped_machine_code_serves_a_cache_elsewhere(tmp_path):
+    """The package's own __pycache__ (as a built package ships it) is copied to the folder numba caches in when it
+    cannot use the package's folder (here NUMBA_CACHE_DIR, which numba prefers; a read-only installation sends it to
+    the user's folder alike): the kernels load, nothing compiles. Sources with new modification times (as an
+    installer writes them) keep their cache valid too: the stamp has no paths or times."""
+    pkg = tmp_path / "site" / "vtsim"
+    shutil.copytree(ROOT, pkg, ignore=shutil.ignore_patterns("__pycache__", "data"))
+    env = dict(os.environ, PYTHONPATH=str(pkg.parent), NUMBA_DISABLE_JIT="0")
+    env.pop("NUMBA_CACHE_DIR", None)
+
+    def run(**extra):
+        r = subprocess.run([sys.executable, "-c", _HITS], env={**env, **extra}, capture_output=True, text=True,
+                           cwd=tmp_path, timeout=600)
+        assert r.returncode == 0, r.stderr
+        value, hits, misses = r.stdout.split()
+        return value, int(hits), int(misses)
+
+    value, hits, misses = run()
+    assert misses > 0 and any((pkg / "contact" / "__pycache__").glob("shen.shen_patch-*.nbi"))
+    for f in pkg.rglob("*.py"):
+        os.utime(f, (1e9, 1e9))
+    assert run() == (value, misses, 0)
+    elsewhere = tmp_path / "user-cache"
+    assert run(NUMBA_CACHE_DIR=str(elsewhere)) == (value, misses, 0)
+    assert any(elsewhere.rglob("shen.shen_patch-*.nbi"))
