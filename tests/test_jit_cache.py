@@ -79,8 +79,12 @@ def test_edit_of_a_callee_in_another_file_recompiles_the_caller(tmp_path):
 
 
 
-_HITS = _CALL.replace("import shen_hedrick_elkins", "import shen_hedrick_elkins, shen_patch") + """
-print(sum(shen_patch.stats.cache_hits.values()), sum(shen_patch.stats.cache_misses.values()))
+_HITS = _CALL + """
+import sys
+import numba
+kernels = {id(k): k for m in list(sys.modules.values()) if getattr(m, "__name__", "").startswith("vtsim.")
+           for k in vars(m).values() if isinstance(k, numba.core.registry.CPUDispatcher)}.values()
+print(sum(sum(k.stats.cache_hits.values()) for k in kernels), sum(sum(k.stats.cache_misses.values()) for k in kernels))
 """
 
 
@@ -102,10 +106,11 @@ def test_shipped_machine_code_serves_a_cache_elsewhere(tmp_path):
         return value, int(hits), int(misses)
 
     value, hits, misses = run()
-    assert misses > 0 and any((pkg / "contact" / "__pycache__").glob("shen.shen_patch-*.nbi"))
+    assert hits == 0 and misses > 0 and any((pkg / "contact" / "__pycache__").glob("shen.shen_patch-*.nbi"))
     for f in pkg.rglob("*.py"):
         os.utime(f, (1e9, 1e9))
-    assert run() == (value, misses, 0)
+    value2, hits, misses = run()
+    assert (value2, misses) == (value, 0) and hits > 0
     elsewhere = tmp_path / "user-cache"
-    assert run(NUMBA_CACHE_DIR=str(elsewhere)) == (value, misses, 0)
+    assert run(NUMBA_CACHE_DIR=str(elsewhere)) == (value, hits, 0)
     assert any(elsewhere.rglob("shen.shen_patch-*.nbi"))

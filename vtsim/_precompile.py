@@ -28,20 +28,6 @@ SCENARIO = "metro_curve_R400"
 DURATION = 0.01
 
 
-def compiled_kernels() -> dict[str, int]:
-    """Number of compiled (or cache-loaded) signatures of every kernel of vtsim imported so far, by name."""
-    import numba
-
-    out = {}
-    for name, mod in list(sys.modules.items()):
-        if not name.startswith("vtsim.") or mod is None:
-            continue
-        for attr, obj in vars(mod).items():
-            if isinstance(obj, numba.core.registry.CPUDispatcher) and obj.__module__ == name:
-                out[f"{name}.{attr}"] = len(obj.signatures)
-    return out
-
-
 def precompile(scenario: str = SCENARIO, duration: float = DURATION, verbose: bool = False) -> dict[str, float]:
     """Compile (or load from numba's cache) every kernel that a run of ``scenario`` calls.
 
