@@ -89,6 +89,9 @@ def _code_hash() -> str:
 
 
 _CODE_HASH: str | None = None
+# The process's umask (read once, on import: setting it back and forth later could race with other threads).
+_UMASK = os.umask(0o022)
+os.umask(_UMASK)
 
 
 def _update(h, value) -> None:
@@ -170,11 +173,9 @@ def _write(path: Path, key: str, table: ContactTable) -> None:
     path.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=path.name + ".", suffix=".tmp")
     try:
-        # mkstemp makes the file private; a cache folder shared by a group (VTSIM_CACHE_DIR) needs the umask's mode
-        umask = os.umask(0)
-        os.umask(umask)
-        os.chmod(tmp, 0o666 & ~umask)
         with os.fdopen(fd, "wb") as f:
+            # mkstemp makes the file private; a folder shared by a group (VTSIM_CACHE_DIR) needs the umask's mode
+            os.fchmod(f.fileno(), 0o666 & ~_UMASK)
             # uncompressed: loading is a plain read, 0.13 s for the run's table of 72 MB; compressed it would be
             # 21 MB but take 0.5 s to load and 2 s more to write
             np.savez(f, key=np.array(key), meta=np.array(json.dumps(table.meta)), dy=table.dy, yaw=table.yaw,
@@ -212,7 +213,10 @@ def cached_table(pair, dy_range, n_dy, yaw_range, n_yaw, *, roll_range=None, n_r
     """
     build = lambda: ContactTable.build(pair, dy_range, n_dy, yaw_range, n_yaw, roll_range=roll_range,  # noqa: E731
                                        n_roll=n_roll, chunk=chunk)
-    if not (enabled() if use_cache is None else use_cache):
+    from vtsim.geometry.pair import WheelRailPair
+
+    # the key covers the parameters and the code of WheelRailPair itself, not those of a subclass or look-alike
+    if not (enabled() if use_cache is None else use_cache) or type(pair) is not WheelRailPair:
         return build()
     key = table_key(pair, dy_range, n_dy, yaw_range, n_yaw, roll_range=roll_range, n_roll=n_roll, chunk=chunk)
     path = table_path(key)
