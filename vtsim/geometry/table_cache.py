@@ -219,18 +219,21 @@ def cached_table(pair, dy_range, n_dy, yaw_range, n_yaw, *, roll_range=None, n_r
     if not (enabled() if use_cache is None else use_cache) or type(pair) is not WheelRailPair:
         return build()
     key = table_key(pair, dy_range, n_dy, yaw_range, n_yaw, roll_range=roll_range, n_roll=n_roll, chunk=chunk)
-    path = table_path(key)
-    if path.is_file():
+    try:
+        path = table_path(key)
+    except RuntimeError as exc:  # no home folder to put the cache in
+        warnings.warn(f"vtsim: the contact table is not cached ({exc}); set VTSIM_CACHE_DIR", stacklevel=2)
+        return build()
+    try:
+        table = _read(path, key)
+    except Exception:  # noqa: BLE001 - missing, unreadable, corrupt or another table: it is built (again)
+        pass
+    else:
         try:
-            table = _read(path, key)
-        except Exception:  # noqa: BLE001 - whatever is wrong with the file, the table is built again
+            os.utime(path)  # marks it recently used, for the size limit
+        except OSError:
             pass
-        else:
-            try:
-                os.utime(path)  # marks it recently used, for the size limit
-            except OSError:
-                pass
-            return table
+        return table
     table = build()
     try:
         _write(path, key, table)
