@@ -321,7 +321,8 @@ class VehicleModel:
         :func:`vtsim.engine.fast_element.jacobian_kernel` (normal contact stiffness and damping, linear creep
         damping and the creep stiffness of the rolling wheels, from one compiled evaluation of the element at this
         state). The suspension's linear parts are Exudyn connectors with their own Jacobians; the nonlinear parts
-        and the speed-holding drive are left out of it (soft against the contact).
+        add their tangent stiffness and damping (:meth:`vtsim.engine.nonlinear.NonlinearConnections.jacobian`); the
+        speed-holding drive is left out of it (soft against the contact).
         """
         from vtsim.engine import fast_element
 
@@ -333,8 +334,11 @@ class VehicleModel:
         self._evaluated = None
         jac = np.zeros((6 * self.n_bodies, 6 * self.n_bodies))
         fast = el.fast
-        return fast_element.jacobian_kernel(el.last._out, position, rotation, omega, q, fast.cf, fast.ci,
-                                            float(f_q), float(f_v), jac)
+        jac = fast_element.jacobian_kernel(el.last._out, position, rotation, omega, q, fast.cf, fast.ci,
+                                           float(f_q), float(f_v), jac)
+        if self.nonlinear is not None:
+            self.nonlinear.jacobian(position, rotation, velocity, omega, q, f_q, f_v, jac)
+        return jac
 
     def _jacobian_function(self, mbs, t, item_number, q, q_t, f_q, f_v):
         self.jacobians += 1

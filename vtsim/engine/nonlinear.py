@@ -17,12 +17,25 @@ each kind per direction):
 
 ``u`` and ``v`` are the relative displacement and velocity of the attachment point on ``body1`` with respect to the
 one on ``body0``, in ``body0``'s axes (the axes of the linear element).
+
+All parts are evaluated by one compiled call (:func:`nonlinear_kernel`) on parameters packed once when the object is
+built: one row per part (kind, connection, component, table offset and length; two floats) and the tables of the
+characteristics concatenated. :meth:`NonlinearConnections.jacobian` adds the tangent stiffness and damping of the
+parts to the Jacobian of the implicit solvers (:func:`nonlinear_jacobian_kernel`).
 """
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
+from vtsim._jit import kernel
+from vtsim.engine.fast_element import _right_jacobian
+
 BLOW_OFF_RESIDUAL_SLOPE = 0.05
+
+# Kinds of the packed parts (column 0 of the integer rows).
+BUMP_STOP, CHARACTERISTIC, BLOW_OFF, DAMPER_TABLE = 0, 1, 2, 3
 
 
 class NonlinearConnections:
@@ -77,6 +90,43 @@ class NonlinearConnections:
         self.damper_char = [(i, dc) for i, c in enumerate(conns) for dc in c.damper_characteristics]
         self._by_item = {n: k for k, n in enumerate(self.items)}
         self._conns = conns
+        self._pack()
+
+    def _pack(self):
+        """The parameters of all parts as the arrays of the compiled kernels (done once)."""
+        rows_i, rows_f, tab_x, tab_y = [], [], [], []
+        # the order of the parts is that of the sums of the force (bump stops, characteristics, blow-offs, damper
+        # tables), so that parts acting on the same component add up in a fixed order
+        for i, comp, clear, k in zip(self.bump_row, self.bump_comp, self.bump_clear, self.bump_k):
+            rows_i.append((BUMP_STOP, i, comp, 0, 0))
+            rows_f.append((clear, k))
+        offset = 0
+        for (i, (comp, u_tab, f_tab)), f_static in zip(self.char, self.char_static):
+            # F(0) with numpy's clamping at the table ends, as the preload is defined
+            f0 = float(np.interp(0.0, u_tab, f_tab))
+            rows_i.append((CHARACTERISTIC, i, comp, offset, len(u_tab)))
+            rows_f.append((f_static, f0))
+            tab_x.extend(u_tab)
+            tab_y.extend(f_tab)
+            offset += len(u_tab)
+        for i, comp, vb, fb in zip(self.blow_row, self.blow_comp, self.blow_v, self.blow_f):
+            rows_i.append((BLOW_OFF, i, comp, 0, 0))
+            rows_f.append((vb, fb))
+        for i, (comp, v_tab, f_tab) in self.damper_char:
+            rows_i.append((DAMPER_TABLE, i, comp, offset, len(v_tab)))
+            rows_f.append((0.0, 0.0))
+            tab_x.extend(v_tab)
+            tab_y.extend(f_tab)
+            offset += len(v_tab)
+        self._part_i = np.array(rows_i, dtype=np.int64).reshape(-1, 5)
+        self._part_f = np.array(rows_f, dtype=float).reshape(-1, 2)
+        self._tab_x = np.array(tab_x, dtype=float)
+        self._tab_y = np.array(tab_y, dtype=float)
+        self._conn_i = np.ascontiguousarray(np.stack([self.b0, self.b1], axis=1).reshape(-1, 2), dtype=np.int64)
+        self._conn_f = np.ascontiguousarray(np.stack([self.r0, self.r1, self.u0], axis=1).reshape(-1, 3, 3))
+        m = self.count
+        # workspace of the kernels: rotation of body0, the two arms, u, v and the part forces per connection
+        self._work = (np.empty((m, 3, 3)), np.empty((m, 4, 3)))
 
     def linear_part(self, n: int, stiffness, damping):
         """Stiffness and damping left to Exudyn's linear element of connection ``n``."""
@@ -93,62 +143,258 @@ class NonlinearConnections:
         return k, d
 
     def evaluate(self, position, rotation, velocity, omega):
-        """Forces and moments (global, about each body's centre) of the nonlinear parts; shapes (B, 3)."""
-        nb = position.shape[0]
-        force = np.zeros((nb, 3))
-        moment = np.zeros((nb, 3))
-        if self.count == 0:
-            return force, moment
-        has0 = self.b0 >= 0
-        b0 = np.maximum(self.b0, 0)
-        rot0 = np.where(has0[:, None, None], rotation[b0], np.eye(3))
-        arm1 = np.einsum("mij,mj->mi", rotation[self.b1], self.r1)
-        arm0 = np.einsum("mij,mj->mi", rot0, self.r0)
-        p1 = position[self.b1] + arm1
-        p0 = np.where(has0[:, None], position[b0] + arm0, self.r0)
-        v1 = velocity[self.b1] + np.cross(omega[self.b1], arm1)
-        v0 = np.where(has0[:, None], velocity[b0] + np.cross(omega[b0], arm0), 0.0)
-        u = np.einsum("mji,mj->mi", rot0, p1 - p0) - self.u0
-        v = np.einsum("mji,mj->mi", rot0, v1 - v0)
-        f = self.part_forces(u, v)  # on body1, body0 axes
-        fg = np.einsum("mij,mj->mi", rot0, f)
-        np.add.at(force, self.b1, fg)
-        np.add.at(moment, self.b1, np.cross(arm1, fg))
-        if has0.any():
-            np.add.at(force, b0[has0], -fg[has0])
-            np.add.at(moment, b0[has0], -np.cross(arm0[has0], fg[has0]))
-        return force, moment
+        """Forces and moments of the nonlinear parts on the bodies, in one compiled call.
 
+        Parameters
+        ----------
+        position : ndarray, shape (B, 3)
+            Global positions of the body centres (m).
+        rotation : ndarray, shape (B, 3, 3)
+            Rotation matrices body -> global.
+        velocity : ndarray, shape (B, 3)
+            Global velocities of the body centres (m/s).
+        omega : ndarray, shape (B, 3)
+            Global angular velocities (rad/s).
+
+        Returns
+        -------
+        force, moment : ndarray, shape (B, 3)
+            Global forces (N) and moments about each body's centre (N m).
+        """
+        nb = position.shape[0]
+        if self.count == 0:
+            return np.zeros((nb, 3)), np.zeros((nb, 3))
+        rot0, kin = self._work
+        return nonlinear_kernel(_f64(position), _f64(rotation), _f64(velocity), _f64(omega), self._conn_i,
+                                self._conn_f, self._part_i, self._part_f, self._tab_x, self._tab_y, rot0, kin)
+
+    def jacobian(self, position, rotation, velocity, omega, q, f_q, f_v, jac):
+        """Add the parts' tangent stiffness and damping to the left-hand-side Jacobian ``jac`` of the solver.
+
+        ``jac`` (6 B, 6 B) receives ``-(f_q dQ/dq + f_v dQ/dq_t)`` of the parts' generalised forces ``Q`` in
+        Exudyn's coordinates: per body the global position offset and the rotation vector (velocities: global
+        velocity and body-frame angular velocity; forces: global force and body-frame torque). Each part acts along
+        its component direction ``e`` (body0 axes) between the attachment points, whose motion is ``A_b = [I,
+        -[a_b]x R_b]`` of the body coordinates (``a_b`` the global arm): the block is ``k g g^T`` with ``g = [A_1^T
+        e; -A_0^T e]`` and ``k`` the slope of the part's law (stiffness for bump stops and characteristics, damping
+        for blow-offs and damper tables), the rotation-vector columns mapped by the right Jacobian of the rotation
+        vector. The turning of ``e`` with body0 and of the arms under the force (terms of the order of the force
+        times the arm, small against the stiffness times the arm squared) are left out.
+
+        Parameters
+        ----------
+        position, rotation, velocity, omega : ndarray
+            The body state as in :meth:`evaluate` (m, -, m/s, rad/s; angular velocity global).
+        q : ndarray, shape (6 B,)
+            Exudyn's ODE2 coordinates (m, rad) for the rotation vectors.
+        f_q, f_v : float
+            Factors of the coordinate and velocity derivatives (Exudyn's ``jacobianUserFunction``).
+        jac : ndarray, shape (6 B, 6 B)
+            Added into, and returned.
+        """
+        if self.count == 0:
+            return jac
+        rot0, kin = self._work
+        return nonlinear_jacobian_kernel(_f64(position), _f64(rotation), _f64(velocity), _f64(omega), _f64(q),
+                                         float(f_q), float(f_v), self._conn_i, self._conn_f, self._part_i,
+                                         self._part_f, self._tab_x, self._tab_y, rot0, kin, jac)
 
     def part_forces(self, u, v):
         """Forces of the nonlinear parts on ``body1`` (N, body0 axes), shape (m, 3), from the relative displacements
         ``u`` (m) and velocities ``v`` (m/s) of the attachment points, shape (m, 3), both in body0 axes."""
-        f = np.zeros_like(u)
-        if self.bump_row.size:
-            uc = u[self.bump_row, self.bump_comp]
-            excess = np.maximum(np.abs(uc) - self.bump_clear, 0.0)
-            np.add.at(f, (self.bump_row, self.bump_comp), -self.bump_k * np.sign(uc) * excess)
-        for (i, (comp, u_tab, f_tab)), f_static in zip(self.char, self.char_static):
-            f0 = np.interp(0.0, u_tab, f_tab)
-            f[i, comp] += f_static - (_interp_extrapolate(u[i, comp], u_tab, f_tab) - f0)
-        if self.blow_row.size:
-            vc = v[self.blow_row, self.blow_comp]
-            c = self.blow_f / self.blow_v
-            over = np.abs(vc) > self.blow_v
-            fb = np.where(over, np.sign(vc) * (self.blow_f + BLOW_OFF_RESIDUAL_SLOPE * c * (np.abs(vc) - self.blow_v)),
-                          c * vc)
-            np.add.at(f, (self.blow_row, self.blow_comp), -fb)
-        for i, (comp, v_tab, f_tab) in self.damper_char:
-            f[i, comp] -= _interp_extrapolate(v[i, comp], v_tab, f_tab)
+        f = np.zeros((self.count, 3))
+        _part_forces(_f64(u), _f64(v), self._part_i, self._part_f, self._tab_x, self._tab_y, f)
         return f
 
 
-def _interp_extrapolate(x, xp, fp):
-    """Piecewise-linear interpolation with linear extrapolation beyond the table ends."""
-    xp = np.asarray(xp)
-    fp = np.asarray(fp)
-    if x < xp[0]:
-        return fp[0] + (x - xp[0]) * (fp[1] - fp[0]) / (xp[1] - xp[0])
-    if x > xp[-1]:
-        return fp[-1] + (x - xp[-1]) * (fp[-1] - fp[-2]) / (xp[-1] - xp[-2])
-    return float(np.interp(x, xp, fp))
+def _f64(a):
+    return np.ascontiguousarray(a, dtype=np.float64)
+
+
+@kernel
+def _table(x, tx, ty, off, n):
+    """Piecewise-linear interpolation in the table ``tx[off:off+n]``, ``ty[off:off+n]`` with linear extrapolation
+    beyond its ends; returns the value and the slope of the segment used (the right one at a node)."""
+    if x < tx[off]:
+        j = off
+    elif x >= tx[off + n - 1]:
+        j = off + n - 2
+    else:
+        lo = off
+        hi = off + n - 1
+        # bisection for the last node at or left of x
+        while hi - lo > 1:
+            mid = (lo + hi) // 2
+            if tx[mid] <= x:
+                lo = mid
+            else:
+                hi = mid
+        j = lo
+    slope = (ty[j + 1] - ty[j]) / (tx[j + 1] - tx[j])
+    return ty[j] + (x - tx[j]) * slope, slope
+
+
+@kernel
+def _part_law(kind, x, p0, p1, off, n, tx, ty):
+    """Force on body1 of one part (N) at its displacement or velocity ``x`` (m, m/s) and the tangent ``-df/dx``
+    (stiffness N/m or damping N s/m); ``p0``, ``p1`` its packed parameters (module docstring for the laws)."""
+    if kind == BUMP_STOP:
+        clear, k = p0, p1
+        a = abs(x)
+        if a > clear:
+            return (-k if x > 0.0 else k) * (a - clear), k
+        return 0.0, 0.0
+    if kind == CHARACTERISTIC:
+        f_static, f0 = p0, p1
+        value, slope = _table(x, tx, ty, off, n)
+        return f_static - (value - f0), slope
+    if kind == BLOW_OFF:
+        vb, fb = p0, p1
+        c = fb / vb
+        a = abs(x)
+        if a > vb:
+            sign = 1.0 if x > 0.0 else -1.0
+            return -sign * (fb + BLOW_OFF_RESIDUAL_SLOPE * c * (a - vb)), BLOW_OFF_RESIDUAL_SLOPE * c
+        return -c * x, c
+    value, slope = _table(x, tx, ty, off, n)
+    return -value, slope
+
+
+@kernel
+def _part_forces(u, v, part_i, part_f, tx, ty, f):
+    """Sum the parts' forces on body1 (body0 axes) into ``f`` (m, 3) from ``u``, ``v`` (m, 3)."""
+    for p in range(part_i.shape[0]):
+        kind, row, comp = part_i[p, 0], part_i[p, 1], part_i[p, 2]
+        x = u[row, comp] if kind < BLOW_OFF else v[row, comp]
+        fp, _ = _part_law(kind, x, part_f[p, 0], part_f[p, 1], part_i[p, 3], part_i[p, 4], tx, ty)
+        f[row, comp] += fp
+
+
+@kernel
+def _connection_states(position, rotation, velocity, omega, conn_i, conn_f, rot0, kin):
+    """Per connection: body0's rotation ``rot0`` (identity for ground) and ``kin`` = (arm on body0, arm on body1,
+    relative displacement u, relative velocity v), the arms global (m), u and v in body0 axes (m, m/s)."""
+    for j in range(conn_i.shape[0]):
+        b0, b1 = conn_i[j, 0], conn_i[j, 1]
+        for a in range(3):
+            for c in range(3):
+                rot0[j, a, c] = rotation[b0, a, c] if b0 >= 0 else (1.0 if a == c else 0.0)
+        d = np.empty(3)
+        dv = np.empty(3)
+        for a in range(3):
+            arm1 = rotation[b1, a, 0] * conn_f[j, 1, 0] + rotation[b1, a, 1] * conn_f[j, 1, 1] \
+                + rotation[b1, a, 2] * conn_f[j, 1, 2]
+            arm0 = rot0[j, a, 0] * conn_f[j, 0, 0] + rot0[j, a, 1] * conn_f[j, 0, 1] + rot0[j, a, 2] * conn_f[j, 0, 2]
+            kin[j, 0, a] = arm0
+            kin[j, 1, a] = arm1
+        a0, a1 = kin[j, 0], kin[j, 1]
+        w1 = omega[b1]
+        for a in range(3):
+            p1 = position[b1, a] + a1[a]
+            p0 = position[b0, a] + a0[a] if b0 >= 0 else conn_f[j, 0, a]
+            d[a] = p1 - p0
+        # omega x arm, component by component
+        v1x = velocity[b1, 0] + (w1[1] * a1[2] - w1[2] * a1[1])
+        v1y = velocity[b1, 1] + (w1[2] * a1[0] - w1[0] * a1[2])
+        v1z = velocity[b1, 2] + (w1[0] * a1[1] - w1[1] * a1[0])
+        if b0 >= 0:
+            w0 = omega[b0]
+            v0x = velocity[b0, 0] + (w0[1] * a0[2] - w0[2] * a0[1])
+            v0y = velocity[b0, 1] + (w0[2] * a0[0] - w0[0] * a0[2])
+            v0z = velocity[b0, 2] + (w0[0] * a0[1] - w0[1] * a0[0])
+        else:
+            v0x = v0y = v0z = 0.0
+        dv[0], dv[1], dv[2] = v1x - v0x, v1y - v0y, v1z - v0z
+        for c in range(3):
+            kin[j, 2, c] = rot0[j, 0, c] * d[0] + rot0[j, 1, c] * d[1] + rot0[j, 2, c] * d[2] - conn_f[j, 2, c]
+            kin[j, 3, c] = rot0[j, 0, c] * dv[0] + rot0[j, 1, c] * dv[1] + rot0[j, 2, c] * dv[2]
+
+
+@kernel
+def nonlinear_kernel(position, rotation, velocity, omega, conn_i, conn_f, part_i, part_f, tx, ty, rot0, kin):
+    """Global forces (N) and moments about the body centres (N m), shapes (B, 3), of all nonlinear parts.
+
+    ``conn_i`` (m, 2): body0 (-1 for ground) and body1 of each connection; ``conn_f`` (m, 3, 3): local attachment
+    point on body0 (global for ground), on body1 (m) and the relative displacement at the initial state (m);
+    ``part_i`` (P, 5): kind, connection, component, table offset and length; ``part_f`` (P, 2): the parameters;
+    ``tx``, ``ty``: the concatenated tables; ``rot0``, ``kin``: workspace (:func:`_connection_states`).
+    """
+    nb = position.shape[0]
+    m = conn_i.shape[0]
+    force = np.zeros((nb, 3))
+    moment = np.zeros((nb, 3))
+    _connection_states(position, rotation, velocity, omega, conn_i, conn_f, rot0, kin)
+    f = np.zeros((m, 3))
+    _part_forces(kin[:, 2], kin[:, 3], part_i, part_f, tx, ty, f)
+    fg = np.empty(3)
+    for j in range(m):
+        b0, b1 = conn_i[j, 0], conn_i[j, 1]
+        for a in range(3):
+            fg[a] = rot0[j, a, 0] * f[j, 0] + rot0[j, a, 1] * f[j, 1] + rot0[j, a, 2] * f[j, 2]
+        a1 = kin[j, 1]
+        force[b1, 0] += fg[0]
+        force[b1, 1] += fg[1]
+        force[b1, 2] += fg[2]
+        moment[b1, 0] += a1[1] * fg[2] - a1[2] * fg[1]
+        moment[b1, 1] += a1[2] * fg[0] - a1[0] * fg[2]
+        moment[b1, 2] += a1[0] * fg[1] - a1[1] * fg[0]
+        if b0 >= 0:
+            a0 = kin[j, 0]
+            force[b0, 0] -= fg[0]
+            force[b0, 1] -= fg[1]
+            force[b0, 2] -= fg[2]
+            moment[b0, 0] -= a0[1] * fg[2] - a0[2] * fg[1]
+            moment[b0, 1] -= a0[2] * fg[0] - a0[0] * fg[2]
+            moment[b0, 2] -= a0[0] * fg[1] - a0[1] * fg[0]
+    return force, moment
+
+
+@kernel
+def nonlinear_jacobian_kernel(position, rotation, velocity, omega, q, f_q, f_v, conn_i, conn_f, part_i, part_f,
+                              tx, ty, rot0, kin, jac):
+    """Add ``-(f_q dQ/dq + f_v dQ/dq_t)`` of the nonlinear parts into ``jac`` (6 B, 6 B) and return it (see
+    :meth:`NonlinearConnections.jacobian`; arguments as in :func:`nonlinear_kernel`, ``q`` the ODE2 coordinates)."""
+    _connection_states(position, rotation, velocity, omega, conn_i, conn_f, rot0, kin)
+    g = np.zeros((2, 6))    # g of body1 and body0 (the latter with its minus sign)
+    gq = np.zeros((2, 6))   # the same with the rotation entries mapped to rotation-vector coordinates
+    body = np.empty(2, dtype=np.int64)
+    Jr = np.empty((3, 3))
+    for p in range(part_i.shape[0]):
+        kind, row, comp = part_i[p, 0], part_i[p, 1], part_i[p, 2]
+        x = kin[row, 2, comp] if kind < BLOW_OFF else kin[row, 3, comp]
+        _, tangent = _part_law(kind, x, part_f[p, 0], part_f[p, 1], part_i[p, 3], part_i[p, 4], tx, ty)
+        if tangent == 0.0:
+            continue
+        # stiffness enters the coordinate derivative, damping the velocity derivative
+        factor = f_q * tangent if kind < BLOW_OFF else f_v * tangent
+        if factor == 0.0:
+            continue
+        body[0], body[1] = conn_i[row, 1], conn_i[row, 0]
+        e0, e1, e2 = rot0[row, 0, comp], rot0[row, 1, comp], rot0[row, 2, comp]
+        nbody = 2 if body[1] >= 0 else 1
+        for s in range(nbody):
+            b = body[s]
+            arm = kin[row, 1 - s]
+            sign = 1.0 if s == 0 else -1.0
+            # A_b^T e = [e; R_b^T (arm x e)]
+            cx = arm[1] * e2 - arm[2] * e1
+            cy = arm[2] * e0 - arm[0] * e2
+            cz = arm[0] * e1 - arm[1] * e0
+            g[s, 0], g[s, 1], g[s, 2] = sign * e0, sign * e1, sign * e2
+            for a in range(3):
+                g[s, 3 + a] = sign * (rotation[b, 0, a] * cx + rotation[b, 1, a] * cy + rotation[b, 2, a] * cz)
+            o = 6 * b
+            _right_jacobian(q[o + 3], q[o + 4], q[o + 5], Jr)
+            for a in range(3):
+                gq[s, a] = g[s, a]
+                gq[s, 3 + a] = Jr[0, a] * g[s, 3] + Jr[1, a] * g[s, 4] + Jr[2, a] * g[s, 5]
+        cols = gq if kind < BLOW_OFF else g
+        for s in range(nbody):
+            o_r = 6 * body[s]
+            for t in range(nbody):
+                o_c = 6 * body[t]
+                for i in range(6):
+                    gi = factor * g[s, i]
+                    for k in range(6):
+                        jac[o_r + i, o_c + k] += gi * cols[t, k]
+    return jac
