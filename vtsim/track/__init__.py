@@ -1,6 +1,7 @@
 """Track: layout (tangents, clothoid transitions, curves with cant) and rail irregularities.
 
-Only numpy/scipy here; the engine turns these objects into rail positions and velocities.
+Only numpy/scipy here, besides the compiled lookup of the rail offsets (:mod:`vtsim.track.rail_tables`, numba,
+imported on first use); the engine turns these objects into rail positions and velocities.
 """
 
 from vtsim.track.defects import Corrugation, DippedJoint, DippedWeld, Dimple

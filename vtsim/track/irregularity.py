@@ -27,7 +27,10 @@ sample variance is close to the band integral, over a shorter one it scatters as
 Evaluation: the gridded channels are stored as not-a-knot cubic splines on a uniform grid, held with their slopes
 d/ds in one piecewise polynomial that a single compiled call evaluates; the closed-form defects of
 :mod:`vtsim.track.defects` are added on top.  The engine needs the slopes for rail velocities:
-``d(offset)/dt = V d(offset)/ds``.
+``d(offset)/dt = V d(offset)/ds``.  Its lookup at every force evaluation, :meth:`TrackIrregularity.rail_offsets`,
+reads tables precomputed on first use (:mod:`vtsim.track.rail_tables`: the spline's own coefficients, and each
+defect as a cubic Hermite table at a twentieth of its shortest feature) in one compiled call; :meth:`~TrackIrregularity.rails`
+evaluates the spline and the defects' closed forms.
 """
 
 from __future__ import annotations
@@ -391,6 +394,37 @@ class TrackIrregularity:
         extents = [_extent(d) for _, d in defects]
         self._defect_lo = np.array([e[0] for e in extents], dtype=float)
         self._defect_hi = np.array([e[1] for e in extents], dtype=float)
+        self._tables = None  # the lookup tables of rail_offsets, built on its first call
+
+    def _lookup_tables(self):
+        """The packed tables of :func:`vtsim.track.rail_tables.rail_offsets_kernel` (built once) and the defects
+        without a finite extent (evaluated in closed form at each call)."""
+        from vtsim.track import rail_tables
+
+        if self._coef is not None:
+            grid_x = np.ascontiguousarray(self._pp.x, dtype=float)
+            grid_c = np.ascontiguousarray(np.transpose(self._coef, (1, 0, 2)), dtype=float)
+            grid_p = np.array([self._s0, float(self.s[-1]), 1.0 / self._ds, float(self.outside == "error")])
+        else:
+            grid_x = np.zeros(0)
+            grid_c = np.zeros((0, 4, 8))
+            grid_p = np.array([0.0, 0.0, 1.0, 0.0])
+        rows_i, rows_f, coefs, unbounded = [], [], [], []
+        offset = 0
+        for (channel, defect), lo, hi in zip(self.defects, self._defect_lo, self._defect_hi):
+            if not (np.isfinite(lo) and np.isfinite(hi) and hi > lo):
+                unbounded.append((channel, defect))
+                continue
+            first, h, coef = rail_tables.defect_table(defect, (lo, hi))
+            rows_i.append((channel, coef.shape[0], offset))
+            rows_f.append((first, h, hi))
+            coefs.append(coef)
+            offset += coef.shape[0]
+        def_i = np.array(rows_i, dtype=np.int64).reshape(-1, 3)
+        def_f = np.array(rows_f, dtype=float).reshape(-1, 3)
+        def_c = np.ascontiguousarray(np.concatenate(coefs) if coefs else np.zeros((0, 4)))
+        self._tables = ((grid_x, grid_c, grid_p, def_i, def_f, def_c), tuple(unbounded), rail_tables)
+        return self._tables
 
     # ---------------------------------------------------------------- evaluation
     def rails(self, s) -> tuple[np.ndarray, np.ndarray]:
@@ -452,6 +486,10 @@ class TrackIrregularity:
     def rail_offsets(self, s, side) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """Offsets of the rail under each wheel: the interface of :class:`vtsim.engine.wheel_rail.WheelRailElement`.
 
+        One compiled lookup in tables precomputed on the first call (module docstring): the gridded part is its
+        spline evaluated exactly, each defect is interpolated from its cubic Hermite table (relative error about
+        2.5e-5 of its amplitude, :mod:`vtsim.track.rail_tables`). Outside the grid as :meth:`rails`.
+
         Parameters
         ----------
         s : array_like, shape (n,)
@@ -464,17 +502,27 @@ class TrackIrregularity:
         dy, dz, dy_ds, dz_ds : ndarray, shape (n,)
             Lateral (left positive) and vertical (up) rail displacement (m) and their slopes along the track (m/m).
         """
+        s = np.asarray(s, dtype=float)
         side = np.asarray(side)
-        values, slopes = self.rails(s)
-        if side.shape != values.shape[1:]:
-            raise ValueError(f"side: expected shape {values.shape[1:]} matching s, got {side.shape}")
-        left = side > 0
-        return (
-            np.where(left, values[0], values[2]),
-            np.where(left, values[1], values[3]),
-            np.where(left, slopes[0], slopes[2]),
-            np.where(left, slopes[1], slopes[3]),
-        )
+        if side.shape != s.shape:
+            raise ValueError(f"side: expected shape {s.shape} matching s, got {side.shape}")
+        tables, unbounded, rail_tables = self._tables or self._lookup_tables()
+        flat = np.ascontiguousarray(s.reshape(-1))
+        flat_side = np.ascontiguousarray(side.reshape(-1), dtype=float)
+        out = np.empty((4, flat.size))
+        if rail_tables.rail_offsets_kernel(flat, flat_side, *tables, out) != rail_tables.OK:
+            self.rails(s)  # raises the error of the exact evaluation, naming the arc length
+            raise RuntimeError("rail_offsets: the lookup refused an arc length that rails() accepts")
+        if unbounded:
+            left = flat_side > 0
+            for channel, defect in unbounded:
+                rail = 0 if channel < 2 else 2
+                on_rail = left if rail == 0 else ~left
+                v, d = (np.broadcast_to(np.asarray(a, dtype=float), flat.shape) for a in defect.evaluate(flat))
+                row = channel - rail
+                out[row] += np.where(on_rail, v, 0.0)
+                out[row + 2] += np.where(on_rail, d, 0.0)
+        return tuple(out[k].reshape(s.shape) for k in range(4))
 
     def components(self, s) -> dict[str, np.ndarray]:
         """Track-wise components (m) at ``s`` (m): vertical, alignment, cross_level, gauge (inverse decomposition)."""
