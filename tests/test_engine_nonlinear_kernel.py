@@ -241,3 +241,50 @@ def test_no_parts_no_forces_and_no_jacobian():
     assert np.all(force == 0.0) and np.all(moment == 0.0)
     jac = np.zeros((12, 12))
     assert np.all(nl.jacobian(*state, np.zeros(12), 1.0, 1.0, jac) == 0.0)
+
+
+def test_vehicle_jacobian_carries_the_nonlinear_parts():
+    """VehicleModel.force_jacobian adds the parts' Jacobian to the wheel-rail one; on the metro car with primary
+    bump stops pressed, the finite differences of the generalised forces see the bump stiffness where the Jacobian
+    puts it (the vertical coordinate of a wheelset against itself and its bogie)."""
+    from pathlib import Path
+
+    from vtsim.engine.assemble import assemble
+    from vtsim.params import load_scenario
+    from vtsim.params.schemas_vehicle import BumpStop
+    from vtsim.simulation import build_contact_model, build_geometry, build_layout
+    from vtsim.vehicle.build import build_topology
+
+    sc = load_scenario("metro_curve_R400")
+    pair, table = build_geometry(sc)
+    car = sc.vehicle
+    primary = car.primary.replace(bump_stops=(BumpStop(direction="z", clearance=0.002, stiffness=5e7),))
+    topo = build_topology(car.replace(primary=primary), name=Path(sc.vehicle_path).stem,
+                          half_spacing=pair.wheel_half_spacing)
+    layout = build_layout(sc)
+    asm = assemble(topo, layout, table, build_contact_model(sc, layout), 16.67, start_s=10.0,
+                   nominal_half_spacing=pair.wheel_half_spacing)
+    model = asm.model
+    assert model.nonlinear is not None and model.nonlinear.count > 0
+    q, qt = (np.array(v) for v in model.current_state())
+    bogie = next(b for b, body in enumerate(topo.bodies) if body.kind == "bogie")
+    q[6 * bogie + 2] -= 0.005  # the bogie 5 mm down: every primary bump stop of it 3 mm beyond its clearance
+    with_parts = model.force_jacobian(0.0, q, qt, 1.0, 0.0)
+    nl, model.nonlinear = model.nonlinear, None
+    try:
+        without = model.force_jacobian(0.0, q, qt, 1.0, 0.0)
+    finally:
+        model.nonlinear = nl
+    position, rotation, velocity, omega = model.state_from_coordinates(q, qt)
+    parts = nl.jacobian(position, rotation, velocity, omega, q, 1.0, 0.0, np.zeros_like(without))
+    np.testing.assert_allclose(with_parts, without + parts, rtol=1e-12, atol=1e-6)
+    # the bump stops of this bogie: 4 primary connections (2 wheelsets x 2 sides) of 50 MN/m vertically
+    z = 6 * bogie + 2
+    assert parts[z, z] == pytest.approx(4 * 5e7, rel=1e-6)
+    # finite differences of the generalised forces in the bogie's vertical coordinate (the suspension's linear parts
+    # are Exudyn's and not in these forces)
+    e = np.zeros(q.size)
+    e[z] = 1e-7
+    fd = -(np.array(model.generalized_forces(0.0, q + e, qt)) - np.array(model.generalized_forces(0.0, q - e, qt))) \
+        / 2e-7
+    assert with_parts[z, z] == pytest.approx(fd[z], rel=0.01)

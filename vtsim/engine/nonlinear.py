@@ -1,8 +1,8 @@
 """Nonlinear parts of the suspension, evaluated for all elements at once in the force function.
 
 The linear part of every connection is an Exudyn ``RigidBodySpringDamper`` (no Python cost). What is not linear is
-computed here, vectorised over all the nonlinear parts of all connections (a connection may carry several: one of
-each kind per direction):
+computed here, for all the nonlinear parts of all connections in one compiled call (a connection may carry several:
+one of each kind per direction):
 
 * bump stop ``(component, clearance, k)``: ``f = -k sign(u) max(|u| - clearance, 0)`` added to the linear spring;
 * characteristic ``(component, u_table, F_table)``: replaces the linear stiffness of that component; the force on
@@ -24,8 +24,6 @@ characteristics concatenated. :meth:`NonlinearConnections.jacobian` adds the tan
 parts to the Jacobian of the implicit solvers (:func:`nonlinear_jacobian_kernel`).
 """
 from __future__ import annotations
-
-import math
 
 import numpy as np
 
@@ -78,7 +76,7 @@ class NonlinearConnections:
         self.bump_comp = np.array([b[1] for b in bumps], dtype=int)
         self.bump_clear = np.array([b[2] for b in bumps], dtype=float)
         self.bump_k = np.array([b[3] for b in bumps], dtype=float)
-        # Characteristics: each its own table, interpolated one by one (there are few of them).
+        # Characteristics: each its own table (concatenated for the kernels by _pack).
         self.char = [(i, ch) for i, c in enumerate(conns) for ch in c.characteristics]
         self.char_static = np.array([static_forces[self.items[i], ch[0]] for i, ch in self.char]) if self.char \
             else np.zeros(0)
@@ -125,7 +123,7 @@ class NonlinearConnections:
         self._conn_i = np.ascontiguousarray(np.stack([self.b0, self.b1], axis=1).reshape(-1, 2), dtype=np.int64)
         self._conn_f = np.ascontiguousarray(np.stack([self.r0, self.r1, self.u0], axis=1).reshape(-1, 3, 3))
         m = self.count
-        # workspace of the kernels: rotation of body0, the two arms, u, v and the part forces per connection
+        # workspace of the kernels, per connection: rotation of body0; the two arms, u and v
         self._work = (np.empty((m, 3, 3)), np.empty((m, 4, 3)))
 
     def linear_part(self, n: int, stiffness, damping):
