@@ -397,8 +397,8 @@ class TrackIrregularity:
         self._tables = None  # the lookup tables of rail_offsets, built on its first call
 
     def _lookup_tables(self):
-        """The packed tables of :func:`vtsim.track.rail_tables.rail_offsets_kernel` (built once) and the defects
-        without a finite extent (evaluated in closed form at each call)."""
+        """The packed tables of :func:`vtsim.track.rail_tables.rail_offsets_kernel` (built once), the defects
+        without a finite extent (evaluated in closed form at each call), the kernel and its status of success."""
         from vtsim.track import rail_tables
 
         if self._coef is not None:
@@ -423,7 +423,8 @@ class TrackIrregularity:
         def_i = np.array(rows_i, dtype=np.int64).reshape(-1, 3)
         def_f = np.array(rows_f, dtype=float).reshape(-1, 3)
         def_c = np.ascontiguousarray(np.concatenate(coefs) if coefs else np.zeros((0, 4)))
-        self._tables = ((grid_x, grid_c, grid_p, def_i, def_f, def_c), tuple(unbounded), rail_tables)
+        self._tables = ((grid_x, grid_c, grid_p, def_i, def_f, def_c), tuple(unbounded),
+                        rail_tables.rail_offsets_kernel, rail_tables.OK)
         return self._tables
 
     # ---------------------------------------------------------------- evaluation
@@ -502,15 +503,21 @@ class TrackIrregularity:
         dy, dz, dy_ds, dz_ds : ndarray, shape (n,)
             Lateral (left positive) and vertical (up) rail displacement (m) and their slopes along the track (m/m).
         """
-        s = np.asarray(s, dtype=float)
-        side = np.asarray(side)
+        # called at every force evaluation with the wheels' arrays: conversions only where needed
+        if type(s) is not np.ndarray or s.dtype != np.float64:
+            s = np.asarray(s, dtype=float)
+        if type(side) is not np.ndarray or side.dtype.kind not in "iuf":
+            side = np.asarray(side, dtype=float)
         if side.shape != s.shape:
             raise ValueError(f"side: expected shape {s.shape} matching s, got {side.shape}")
-        tables, unbounded, rail_tables = self._tables or self._lookup_tables()
-        flat = np.ascontiguousarray(s.reshape(-1))
-        flat_side = np.ascontiguousarray(side.reshape(-1), dtype=float)
+        tables, unbounded, lookup, ok = self._tables or self._lookup_tables()
+        if s.ndim == 1 and s.flags.c_contiguous and side.flags.c_contiguous:
+            flat, flat_side = s, side
+        else:
+            flat = np.ascontiguousarray(s.reshape(-1))
+            flat_side = np.ascontiguousarray(side.reshape(-1))
         out = np.empty((4, flat.size))
-        if rail_tables.rail_offsets_kernel(flat, flat_side, *tables, out) != rail_tables.OK:
+        if lookup(flat, flat_side, *tables, out) != ok:
             self.rails(s)  # raises the error of the exact evaluation, naming the arc length
             raise RuntimeError("rail_offsets: the lookup refused an arc length that rails() accepts")
         if unbounded:
@@ -522,6 +529,8 @@ class TrackIrregularity:
                 row = channel - rail
                 out[row] += np.where(on_rail, v, 0.0)
                 out[row + 2] += np.where(on_rail, d, 0.0)
+        if s.ndim == 1:
+            return out[0], out[1], out[2], out[3]
         return tuple(out[k].reshape(s.shape) for k in range(4))
 
     def components(self, s) -> dict[str, np.ndarray]:
