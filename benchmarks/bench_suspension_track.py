@@ -1,8 +1,9 @@
-"""Per-call cost of the two numpy pieces of every force evaluation besides the wheel-rail kernel, on the tram
-(python benchmarks/bench_suspension_track.py [scenario]).
+"""Per-call cost of the two pieces of every force evaluation besides the wheel-rail kernel, the nonlinear suspension
+parts and the rail-offset lookup, on the tram (python benchmarks/bench_suspension_track.py [scenario]).
 
 * ``NonlinearConnections.evaluate`` (bump stops, characteristics, blow-offs, damper tables) at a perturbed state;
-* ``TrackIrregularity.rail_offsets`` at the arc lengths of the vehicle's wheels (the scenario's irregularities).
+* ``TrackIrregularity.rail_offsets`` at the arc lengths of the vehicle's wheels (the scenario's irregularities);
+* ``NonlinearConnections.jacobian`` (where it exists) at the same state.
 
 Each time is the best of several repeats in this process, also given as a multiple of one numpy multiply of 8
 numbers measured alongside (the machine may be shared: the ratio is the comparable figure).
@@ -58,6 +59,11 @@ def main(name: str = "tram_curve_R50") -> None:
     print(f"numpy multiply of 8 numbers: {t_mul * 1e6:8.2f} us")
     print(f"NonlinearConnections.evaluate: {t_nl * 1e6:8.2f} us = {t_nl / t_mul:7.1f} multiplies")
     print(f"TrackIrregularity.rail_offsets: {t_irr * 1e6:8.2f} us = {t_irr / t_mul:7.1f} multiplies")
+    if hasattr(nl, "jacobian"):
+        q = np.zeros(6 * nb)
+        jac = np.zeros((6 * nb, 6 * nb))
+        t_jac = per_call(lambda: nl.jacobian(position, rotation, velocity, omega, q, 1.0, 1.0, jac))
+        print(f"NonlinearConnections.jacobian: {t_jac * 1e6:8.2f} us = {t_jac / t_mul:7.1f} multiplies")
 
 
 if __name__ == "__main__":
