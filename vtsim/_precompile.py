@@ -22,19 +22,20 @@ from __future__ import annotations
 import sys
 import time
 
-#: Scenario and simulated time of the compiling run: short, but long enough to record a contact patch sample, so
-#: that the recording path (the patches solved with their distributions) is compiled as well.
-SCENARIO = "metro_curve_R400"
+#: Scenarios and simulated time of the compiling runs: short, but long enough to record a sample. The metro car
+#: compiles the element, the contact models, the implicit solver's Jacobian and the recorder; the tram adds the
+#: nonlinear suspension parts and the track irregularity lookup.
+SCENARIOS = ("metro_curve_R400", "tram_curve_R50")
 DURATION = 0.01
 
 
-def precompile(scenario: str = SCENARIO, duration: float = DURATION, verbose: bool = False) -> dict[str, float]:
-    """Compile (or load from numba's cache) every kernel that a run of ``scenario`` calls.
+def precompile(scenarios=SCENARIOS, duration: float = DURATION, verbose: bool = False) -> dict[str, float]:
+    """Compile (or load from numba's cache) every kernel that runs of ``scenarios`` call.
 
     Parameters
     ----------
-    scenario : str
-        A shipped scenario (or a path).
+    scenarios : str or sequence of str
+        Shipped scenarios (or paths).
     duration : float, s
         Simulated time of the compiling run.
     verbose : bool
@@ -71,7 +72,8 @@ def precompile(scenario: str = SCENARIO, duration: float = DURATION, verbose: bo
     listener = _Listener()
     event.register("numba:compile", listener)
     try:
-        vtsim.simulate(scenario, duration=duration)
+        for scenario in ([scenarios] if isinstance(scenarios, str) else scenarios):
+            vtsim.simulate(scenario, duration=duration)
     finally:
         event.unregister("numba:compile", listener)
     if verbose:

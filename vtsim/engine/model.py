@@ -425,9 +425,10 @@ class VehicleModel:
             ti.newton.useModifiedNewton = True
             ti.computeLoadsJacobian = 0
             # The Newton iteration stops when the residual has dropped by this factor from its value at the
-            # predictor. With the element's Jacobian one iteration contracts it by about 1e-2 (measured on the
-            # metro car); the velocity correction a second one would make is below 1e-6 m/s, a creep force change
-            # below 1 N, so one iteration per step is kept (two evaluations per step).
+            # predictor. On tangent track one iteration does it (two evaluations per step); in the curve, with
+            # flange contact, two or three. Measured on the main job against RK44 at 1e-4 s (worst deviation in
+            # the circle, share of each signal's range): 1e-2 gives 0.58 % at 3.3 evaluations per step, 2.5e-2
+            # 1.6 % at 2.7, 5e-2 3.7 % at 2.2.
             ti.newton.relativeTolerance = settings.newton_tolerance
             ti.generalizedAlpha.spectralRadius = settings.spectral_radius
         recorder = self.recorder
