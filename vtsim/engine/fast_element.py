@@ -855,31 +855,6 @@ def jacobian_kernel(out, position, rotation, omega, q, cf, ci, f_q, f_v, jac):
             C[2, 0] = 0.0
             C[2, 1] = -f * G * ab * rab * c23
             C[2, 2] = f * G * ab * ab * c33
-            if sat < 1.0 and lin > 1e-9 * fn_p:
-                # Along the direction of the force the saturated law has its tangent, not its secant: with the
-                # law of Shen, Hedrick and Elkins (A comparison of alternative creep force models for rail vehicle
-                # dynamic analysis, 1983), F = mu N (u - u^2/3 + u^3/27), u = |F_linear| / (mu N), the secant is
-                # 1 - u/3 + u^2/27 = sat (solved for u) and the tangent (1 - u/3)^2; zero beyond u = 3
-                disc = 1.0 / 9.0 - 4.0 * (1.0 - sat) / 27.0
-                tangent = 0.0
-                if disc > 0.0:
-                    u_s = 13.5 * (1.0 / 3.0 - math.sqrt(disc))
-                    if u_s < 3.0:
-                        tangent = (1.0 - u_s / 3.0) ** 2
-                # C_xy = sat L + (tangent - sat) d d^T L, d the unit direction of the linear force
-                d0, d1 = lx / lin, ly / lin
-                g = (tangent - sat) * sc[SC_SCALE, w, k] * inv_v
-                L0 = G * ab * c11
-                L1 = G * ab * c22
-                L2 = G * ab * rab * c23
-                # d^T L = (d0 L0, d1 L1, d1 L2)
-                r0, r1, r2 = d0 * L0, d1 * L1, d1 * L2
-                C[0, 0] += g * d0 * r0
-                C[0, 1] += g * d0 * r1
-                C[0, 2] += g * d0 * r2
-                C[1, 0] += g * d1 * r0
-                C[1, 1] += g * d1 * r1
-                C[1, 2] += g * d1 * r2
             for j in range(6):
                 E[0, j] = 0.0
                 E[1, j] = 0.0
