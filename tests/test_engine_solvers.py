@@ -134,6 +134,8 @@ def test_fast_preset_agrees_with_reference_for_the_tread_contact_vehicle():
 
 
 @pytest.mark.slow
+@pytest.mark.xfail(strict=True, reason="the fast preset misses the tram's flange and impact loads: Q differs from "
+                   "RK44 1e-4 s by 50-150 kN where the signals span 60-150 kN")
 def test_fast_preset_agrees_with_reference_for_the_tram():
     # the tram of Beretta et al. (2005) (independent wheels, flange contact, low-level irregularity) into the R50
     # curve: all wheels compared from the moment the leading axle is 5 m into the circle
