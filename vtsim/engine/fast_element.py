@@ -799,8 +799,9 @@ def jacobian_kernel(out, position, rotation, omega, q, cf, ci, f_q, f_v, jac):
                     A[i, 3 + j] = -s_
                     A[3 + i, 3 + j] = R[i, j]
             # Aq: the contact-space velocity's change with the coordinates at fixed velocities (a translation
-            # moves the contact point with the wheel and changes nothing): d v_c = [a]x [omega]x R dtheta (the contact point stays where the geometry puts it while the
-            # angular velocity turns with the body), d omega_g = -[omega]x R dtheta
+            # moves the contact point with the wheel and changes nothing): d v_c = [a]x [omega]x R dtheta (the
+            # contact point stays where the geometry puts it while the angular velocity turns with the body),
+            # d omega_g = -[omega]x R dtheta
             om = ((0.0, -o2, o1), (o2, 0.0, -o0), (-o1, o0, 0.0))
             for i in range(3):
                 for j in range(3):

@@ -46,8 +46,8 @@ class SolverSettings:
     method : str
         ``"rk44"`` (explicit Runge–Kutta 4, fixed step; the reference preset), ``"dopri5"`` or ``"ode23"``
         (explicit, adaptive), ``"generalized_alpha"`` (implicit, fixed step, with the Jacobian of
-        :meth:`VehicleModel.force_jacobian`; the fast and accurate presets) or ``"trapezoidal_index2"`` (Exudyn's implicit
-        trapezoidal rule: Newmark beta = 1/4, gamma = 1/2 with index-2 constraints, fixed step).
+        :meth:`VehicleModel.force_jacobian`; the fast and accurate presets) or ``"trapezoidal_index2"``
+        (Exudyn's implicit trapezoidal rule: Newmark beta = 1/4, gamma = 1/2 with index-2 constraints, fixed step).
     step : float, s
         Fixed step, or the largest step of an adaptive method.
     output_step : float, s
