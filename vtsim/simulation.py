@@ -314,7 +314,7 @@ def simulate(scenario, *, duration: float | None = None, progress: bool = False,
                             irregularity=irregularity, start_s=start_s, nominal_half_spacing=pair.wheel_half_spacing,
                             speed_reference=speed_ref, torques=torques, limits=limits, progress=bar,
                             patches=patches)
-    import exudyn
+    from importlib.metadata import version
 
     metadata = {
         "title": scenario.settings.title,
@@ -341,7 +341,7 @@ def simulate(scenario, *, duration: float | None = None, progress: bool = False,
         "static_wheel_load": outcome.static_wheel_load.tolist(),
         "parameters": {"vehicle": _plain(scenario.vehicle), "track": _plain(scenario.track),
                        "layout": _plain(scenario.layout), "settings": _plain(scenario.settings)},
-        "versions": {"vtsim": __version__, "exudyn": exudyn.__version__, "numpy": np.__version__,
+        "versions": {"vtsim": __version__, "exudyn": version("exudyn"), "numpy": np.__version__,
                      "python": platform.python_version()},
     }
     return Results(time=outcome.time, channels=outcome.channels, units=outcome.units, labels=outcome.labels,
