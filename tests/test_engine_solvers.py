@@ -101,19 +101,23 @@ def test_fast_preset_peak_wheel_load_over_a_dipped_weld(tmp_path):
     assert fast.metadata["force_evaluations"] < ref.metadata["force_evaluations"] / 5
 
 
-@pytest.mark.slow
-def test_fast_preset_agrees_with_reference_in_the_R400_curve():
-    # the metro car of Yang et al. (2022) (flange contact of the leading outer wheel) until the whole car is 20 m
-    # into the circle
-    scenario = load_scenario("metro_curve_R400")
+def _fast_against_reference_in_the_circle(scenario, into_circle):
+    """Both presets until the leading wheelset is ``into_circle`` m into the circle (the car starts with it about
+    20 m along the layout, at 60 km/h), compared while the whole car is in it."""
     s0, s1 = _circle(scenario)
-    duration = (s0 + 40.0 - 20.0) / (60 / 3.6)
+    duration = (s0 + into_circle - 20.0) / (60 / 3.6)
     fast = simulate(_fast(scenario), duration=duration)
     ref = simulate(_reference(scenario), duration=duration)
     assert fast.status == ref.status == "completed"
     mask = _in_circle(ref, s0, s1)
     assert mask.sum() > 300
     _agree(fast, ref, mask)
+
+
+@pytest.mark.slow
+def test_fast_preset_agrees_with_reference_in_the_R400_curve():
+    # the metro car of Yang et al. (2022) (flange contact of the leading outer wheel), whole car in the circle
+    _fast_against_reference_in_the_circle(load_scenario("metro_curve_R400"), 40.0)
 
 
 @pytest.mark.slow
@@ -122,15 +126,8 @@ def test_fast_preset_agrees_with_reference_for_the_tread_contact_vehicle():
     from vtsim.params import load_vehicle
 
     base = load_scenario("metro_curve_R400")
-    scenario = base.__class__(**{**base.__dict__, "vehicle": load_vehicle("manchester_1")})
-    s0, s1 = _circle(scenario)
-    duration = (s0 + 45.0 - 20.0) / (60 / 3.6)
-    fast = simulate(_fast(scenario), duration=duration)
-    ref = simulate(_reference(scenario), duration=duration)
-    assert fast.status == ref.status == "completed"
-    mask = _in_circle(ref, s0, s1)
-    assert mask.sum() > 300
-    _agree(fast, ref, mask)
+    _fast_against_reference_in_the_circle(base.__class__(**{**base.__dict__, "vehicle": load_vehicle("manchester_1")}),
+                                          45.0)
 
 
 @pytest.mark.slow

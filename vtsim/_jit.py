@@ -44,17 +44,23 @@ _ROOT = Path(__file__).resolve().parent
 JIT_OPTIONS = dict(cache=True, error_model="numpy", nogil=True)
 
 
-@lru_cache(maxsize=1)
-def source_stamp() -> str:
-    """SHA-256 of the source of every kernel module of vtsim (file names and contents, sorted)."""
+def sources_hash(entries) -> str:
+    """SHA-256 of the Python sources under ``entries`` (folders or files relative to the package; file names
+    relative to the package and contents, sorted)."""
     h = hashlib.sha256()
-    for entry in KERNEL_PACKAGES:
+    for entry in entries:
         path = _ROOT / entry
         files = sorted(path.rglob("*.py")) if path.is_dir() else [path]
         for f in files:
             h.update(str(f.relative_to(_ROOT)).encode())
             h.update(f.read_bytes())
     return h.hexdigest()
+
+
+@lru_cache(maxsize=1)
+def source_stamp() -> str:
+    """SHA-256 of the source of every kernel module of vtsim (:func:`sources_hash` of ``KERNEL_PACKAGES``)."""
+    return sources_hash(KERNEL_PACKAGES)
 
 
 def _is_vtsim_source(py_file: str) -> bool:

@@ -307,6 +307,16 @@ def check_kernel(i, t, out, lay, wbuf, bbuf, q_static, masses, limits, state, ab
 
 
 @kernel
+def _largest_change(br, b0, row, nb):
+    """The body whose row ``row`` of the body channels moved most from its first sample."""
+    j = 0
+    for b in range(1, nb):
+        if abs(br[row, b] - b0[row, b]) > abs(br[row, j] - b0[row, j]):
+            j = b
+    return j
+
+
+@kernel
 def _divergence(t, out, o_wh, nw, wr, br, b0, q_static, masses, limits, state, last_lift, history, res):
     """Why the sample is numerical divergence (a code of the module, details in ``res``), or OK."""
     nb = br.shape[1]
@@ -336,20 +346,14 @@ def _divergence(t, out, o_wh, nw, wr, br, b0, q_static, masses, limits, state, l
         return DIV_LOAD
     for what in range(2):
         row = B_Y if what == 0 else B_Z
-        j = 0
-        for b in range(1, nb):
-            if abs(br[row, b] - b0[row, b]) > abs(br[row, j] - b0[row, j]):
-                j = b
+        j = _largest_change(br, b0, row, nb)
         offset = br[row, j] - b0[row, j]
         if abs(offset) > limits[6]:
             res[1], res[2], res[3] = j, what, offset
             return DIV_DISPLACEMENT
     for what in range(2):
         row = B_ROLL if what == 0 else B_YAW
-        j = 0
-        for b in range(1, nb):
-            if abs(br[row, b] - b0[row, b]) > abs(br[row, j] - b0[row, j]):
-                j = b
+        j = _largest_change(br, b0, row, nb)
         angle = br[row, j] - b0[row, j]
         if abs(angle) > limits[7]:
             res[1], res[2], res[3] = j, what, angle

@@ -43,7 +43,6 @@ DEFAULT_MAX_MB = 2000.0
 _PREFIX = "contact-table-"
 _SUFFIX = ".npz"
 
-_ROOT = Path(__file__).resolve().parent.parent  # the vtsim package
 #: Sources whose content is part of every key: the code that builds a table from the two profiles.
 CODE_SOURCES = ("geometry", "profiles/profile.py")
 
@@ -78,14 +77,9 @@ def max_bytes() -> int:
 
 
 def _code_hash() -> str:
-    h = hashlib.sha256()
-    for entry in CODE_SOURCES:
-        path = _ROOT / entry
-        files = sorted(path.rglob("*.py")) if path.is_dir() else [path]
-        for f in files:
-            h.update(str(f.relative_to(_ROOT)).encode())
-            h.update(f.read_bytes())
-    return h.hexdigest()
+    from vtsim._jit import sources_hash
+
+    return sources_hash(CODE_SOURCES)
 
 
 _CODE_HASH: str | None = None
