@@ -114,3 +114,55 @@ def test_absolute_strip_gap_convention_of_geometry():
     inp.strip_gap = inp.strip_gap - inp.penetration[:, None]
     ab = ContactModel("mkp_yaw", "fastrip_yaw", STEEL).solve(inp)
     np.testing.assert_allclose(ab.normal_force, rel.normal_force, rtol=1e-12)
+
+
+def _exact_influence(y_t, x0_t, y, dy, xe, weight, a_j):
+    """Influence sums with the closed-form integral of 1/r over every cell rectangle (numpy, no far-field rule):
+    int int dx dy / r over [0, u] x [0, v] is H(u, v) = u asinh(v/u) + v asinh(u/v)."""
+    def H(u, v):
+        uu = np.where(u > 0, u, 1.0)
+        vv = np.where(v > 0, v, 1.0)
+        return np.where(u > 0, u * np.arcsinh(v / uu), 0.0) + np.where(v > 0, v * np.arcsinh(u / vv), 0.0)
+
+    def Q(X, Y):
+        return np.sign(X) * np.sign(Y) * H(np.abs(X), np.abs(Y))
+
+    I = np.zeros(len(y_t))
+    for i in range(len(y_t)):
+        X = xe - x0_t[i]
+        Yt = (y - y_t[i] + 0.5 * dy)[:, None]
+        W = np.diff(Q(X, Yt) - Q(X, Yt - dy), axis=1)
+        I[i] = np.sum(np.where(a_j[:, None] > 0, W * weight, 0.0))
+    return I
+
+
+@pytest.mark.parametrize("nx", [20, 15])
+def test_influence_sums_match_the_exact_cell_integrals(nx):
+    # The MKP-YAW influence sums take the exact 1/r cell integrals near each target and the corrected midpoint rule
+    # farther out; against the exact integral of every cell (closed form above) they agree within 5e-5 on patches
+    # of length/width 0.2-5 with yaw-shifted strips and empty strips (odd nx puts a cell centre on each target).
+    from vtsim.contact.kik_piotrowski import strip_influence, work_size
+    from vtsim.contact.normal import grid_constants
+
+    rng = np.random.default_rng(7)
+    ny = 20
+    edges, _, shape_ell, *_ = grid_constants(nx)
+    nf, ni, nk = work_size(nx, ny)
+    worst = 0.0
+    for _ in range(60):
+        W = rng.uniform(1e-3, 2e-2)
+        L = W * rng.uniform(0.2, 5.0)
+        y = -W / 2 + W * (np.arange(ny) + 0.5) / ny
+        a_j = 0.5 * L * np.sqrt(np.clip(1 - (2 * y / W) ** 2, 0, None)) ** rng.uniform(0.3, 1.5)
+        a_j[rng.random(ny) < 0.05] = 0.0
+        x0 = rng.uniform(-0.3, 0.3) * L * (2 * y / W) ** 2
+        xe = x0[:, None] + a_j[:, None] * edges[None, :]
+        weight = a_j[:, None] * shape_ell[None, :]
+        I = np.zeros(ny)
+        strip_influence(ny, y, x0, y, W / ny, xe, weight, a_j, np.empty(nf), np.empty(ni, dtype=np.int64),
+                        np.empty(nk), I)
+        ref = _exact_influence(y, x0, y, W / ny, xe, weight, a_j)
+        ok = ref > 0
+        assert np.all(np.isfinite(I))
+        worst = max(worst, float(np.max(np.abs(I[ok] - ref[ok]) / ref[ok])))
+    assert worst < 5e-5

@@ -107,70 +107,141 @@ def sqrt_antiderivative(t):
     return 0.5 * (t * math.sqrt(1.0 - t * t) + math.asin(t))
 
 
+#: Cells of a source strip whose centre lies farther than ``FAR_FIELD`` cell sizes (the larger of the cell's length
+#: and the strip width) from the target take the midpoint rule with its second-order correction instead of the
+#: exact integral of ``1/r`` (see :func:`strip_influence`); the cells nearer than that, which carry the singular part,
+#: stay exact. The rule's error per cell is about ``(h/r)^4 / 80`` of the cell's integral: below 2e-4 at the boundary,
+#: and the influence sums of a patch change by less than 1e-5 of their value (``tests/test_contact_nonhertz.py``).
+FAR_FIELD = 3.0
+
+
+@kernel
+def _near_cells(xe_j0, dxj, dy, Yc, x0i, nx):
+    """The first and last cell (``c_lo``, ``c_hi``; ``c_lo > c_hi`` for none) of a source strip whose centre lies
+    within ``FAR_FIELD`` cell sizes of the target: the centre of cell ``c`` is ``xe_j0 + (c + 1/2) dxj``, at the
+    lateral offset ``Yc`` from the target at ``x0i``."""
+    R = FAR_FIELD * max(dxj, dy)
+    r2 = R * R - Yc * Yc
+    if not r2 > 0.0:
+        return 0, -1
+    half = math.sqrt(r2)
+    lo = math.floor((x0i - half - xe_j0) / dxj - 0.5) + 1
+    hi = math.ceil((x0i + half - xe_j0) / dxj - 0.5) - 1
+    return max(lo, 0), min(hi, nx - 1)
+
+
 @kernel
 def strip_influence(n_target, y_t, x0_t, y, dy, xe, weight, a_j, work, bits_tmp, k_tmp, I):
     """Influence sums ``I_i = sum_j sum_e W_ije weight_je``.
 
-    Influence sums of the strip normal models (module docstring): ``W`` is the exact integral of ``1/r`` over the cell rectangle between the edges ``e``, ``e + 1`` of source
-    strip ``j`` (``xe (ny, nx + 1)``, lateral extent ``y_j +- dy/2``) seen from target ``i`` at ``(x0_t, y_t)``:
-    the difference over the cell edges of ``Q(X, Yt) - Q(X, Yb)``, with the signed quadrant integral
-    ``Q(X, Y) = sgn X sgn Y H(|X|, |Y|)``, ``H(u, v) = u asinh(v/u) + v asinh(u/v)``. With ``r = sqrt(u^2 + v^2)``,
-    ``asinh(v/u) = log(v + r) - log u``, so for the strips on one side of the target (``Yt``, ``Yb`` of one sign)
-    ``H(u, vt) - H(u, vb) = u log((vt + rt)/(vb + rb)) + vt (log(u + rt) - log vt) - vb (log(u + rb) - log vb)``:
-    three logarithms per cell edge instead of four inverse hyperbolic sines, all through :func:`log_vec` in one
-    vectorised pass. Sources without length (``a_j = 0``, zero weight) are skipped.
+    Influence sums of the strip normal models (module docstring): ``W`` is the integral of ``1/r`` over the cell
+    rectangle between the edges ``e``, ``e + 1`` of source strip ``j`` (``xe (ny, nx + 1)``, equally spaced, lateral
+    extent ``y_j +- dy/2``) seen from target ``i`` at ``(x0_t, y_t)``.
+
+    * Cells near the target (centre within :data:`FAR_FIELD` cell sizes) take the exact integral: the difference
+      over the cell edges of ``Q(X, Yt) - Q(X, Yb)``, with the signed quadrant integral
+      ``Q(X, Y) = sgn X sgn Y H(|X|, |Y|)``, ``H(u, v) = u asinh(v/u) + v asinh(u/v)``. With ``r = sqrt(u^2 + v^2)``,
+      ``asinh(v/u) = log(v + r) - log u``, so for the strips on one side of the target (``Yt``, ``Yb`` of one sign)
+      ``H(u, vt) - H(u, vb) = u log((vt + rt)/(vb + rb)) + vt (log(u + rt) - log vt) - vb (log(u + rb) - log vb)``:
+      three logarithms per cell edge instead of four inverse hyperbolic sines, all through :func:`log_vec` in one
+      vectorised pass.
+    * The other cells, where ``1/r`` is smooth, take the midpoint rule with its second-order term,
+      ``W = A / r (1 + (h^2 (2 X^2 - Y^2) + k^2 (2 Y^2 - X^2)) / (24 r^4))`` for a cell ``h x k`` of area ``A``
+      whose centre is at ``(X, Y)`` from the target (the Taylor expansion of ``1/r`` over the rectangle).
+
+    Sources without length (``a_j = 0``, zero weight) are skipped.
     """
     ny, ne = xe.shape
+    nx = ne - 1
     n = 0
+    # pass 1: the logarithms' arguments of the near cells' edges
     for i in range(n_target):
+        x0i = x0_t[i]
         for j in range(ny):
             if not a_j[j] > 0:
                 continue
+            dxj = (xe[j, nx] - xe[j, 0]) / nx
+            c_lo, c_hi = _near_cells(xe[j, 0], dxj, dy, y[j] - y_t[i], x0i, nx)
+            if c_lo > c_hi:
+                continue
+            m = c_hi - c_lo + 2  # edges c_lo .. c_hi + 1
             Yt = y[j] - y_t[i] + 0.5 * dy
             Yb = Yt - dy
             vt = abs(Yt)
             vb = abs(Yb)
             one_side = (Yt > 0 and Yb > 0) or (Yt < 0 and Yb < 0)
-            # blocks of ne values each (contiguous along the edges, so that the loops vectorise)
-            x0i = x0_t[i]
+            xr = xe[j]
+            # blocks of m values each (contiguous along the edges, so that the loops vectorise)
             if one_side:
-                w0 = work[n:n + ne]
-                w1 = work[n + ne:n + 2 * ne]
-                w2 = work[n + 2 * ne:n + 3 * ne]
-                xr = xe[j]
+                w0 = work[n:n + m]
+                w1 = work[n + m:n + 2 * m]
+                w2 = work[n + 2 * m:n + 3 * m]
                 vt2 = vt * vt
                 vb2 = vb * vb
-                for e in range(ne):
-                    u = abs(xr[e] - x0i)
+                for k in range(m):
+                    u = abs(xr[c_lo + k] - x0i)
                     uu = u * u
                     rt = math.sqrt(uu + vt2)
                     rb = math.sqrt(uu + vb2)
-                    w0[e] = (vt + rt) / (vb + rb)
-                    w1[e] = u + rt
-                    w2[e] = u + rb
-                n += 3 * ne
+                    w0[k] = (vt + rt) / (vb + rb)
+                    w1[k] = u + rt
+                    w2[k] = u + rb
+                n += 3 * m
             else:
-                for e in range(ne):
-                    u = abs(xe[j, e] - x0i)
+                for k in range(m):
+                    u = abs(xr[c_lo + k] - x0i)
                     rt = math.sqrt(u * u + vt * vt)
                     rb = math.sqrt(u * u + vb * vb)
-                    work[n + e] = u if u > 0 else 1.0
-                    work[n + ne + e] = vt + rt
-                    work[n + 2 * ne + e] = u + rt
-                    work[n + 3 * ne + e] = vb + rb
-                    work[n + 4 * ne + e] = u + rb
-                n += 5 * ne
+                    work[n + k] = u if u > 0 else 1.0
+                    work[n + m + k] = vt + rt
+                    work[n + 2 * m + k] = u + rt
+                    work[n + 3 * m + k] = vb + rb
+                    work[n + 4 * m + k] = u + rb
+                n += 5 * m
             work[n] = vt if vt > 0 else 1.0
             work[n + 1] = vb if vb > 0 else 1.0
             n += 2
     log_vec(work, n, bits_tmp, k_tmp)
+    # pass 2: exact integrals of the near cells, corrected midpoint rule elsewhere
     n = 0
+    terms = np.empty(nx)
+    c24 = 1.0 / 24.0
+    dy2 = dy * dy
     for i in range(n_target):
         acc = 0.0
+        x0i = x0_t[i]
         for j in range(ny):
             if not a_j[j] > 0:
                 continue
-            Yt = y[j] - y_t[i] + 0.5 * dy
+            dxj = (xe[j, nx] - xe[j, 0]) / nx
+            Yc = y[j] - y_t[i]
+            c_lo, c_hi = _near_cells(xe[j, 0], dxj, dy, Yc, x0i, nx)
+            # every cell by the corrected midpoint rule (a loop without branches or a running sum, so that it
+            # vectorises: without fast-math the compiler keeps a sum's order), then the near cells' terms dropped
+            # (they take the exact integrals below) and the rest summed
+            area = dxj * dy
+            dx2 = dxj * dxj
+            Y2 = Yc * Yc
+            xc0 = xe[j, 0] + 0.5 * dxj - x0i
+            for c in range(nx):
+                X = xc0 + c * dxj
+                X2 = X * X
+                r2 = X2 + Y2
+                # a cell centred on the target (odd nx) is a near cell: its term is dropped, never inf
+                inv_r = 1.0 / math.sqrt(r2) if r2 > 0 else 0.0
+                inv_r2 = inv_r * inv_r
+                corr = (dx2 * (2.0 * X2 - Y2) + dy2 * (2.0 * Y2 - X2)) * c24 * (inv_r2 * inv_r2)
+                terms[c] = weight[j, c] * (1.0 + corr) * inv_r
+            for c in range(max(c_lo, 0), c_hi + 1):
+                terms[c] = 0.0
+            far = 0.0
+            for c in range(nx):
+                far += terms[c]
+            acc += far * area
+            if c_lo > c_hi:
+                continue
+            m = c_hi - c_lo + 2
+            Yt = Yc + 0.5 * dy
             Yb = Yt - dy
             vt = abs(Yt)
             vb = abs(Yb)
@@ -178,24 +249,24 @@ def strip_influence(n_target, y_t, x0_t, y, dy, xe, weight, a_j, work, bits_tmp,
             sb = 1.0 if Yb > 0 else (-1.0 if Yb < 0 else 0.0)
             one_side = (Yt > 0 and Yb > 0) or (Yt < 0 and Yb < 0)
             stride = 3 if one_side else 5
-            lvt = work[n + stride * ne]
-            lvb = work[n + stride * ne + 1]
+            lvt = work[n + stride * m]
+            lvb = work[n + stride * m + 1]
             q_prev = 0.0
-            for e in range(ne):
-                X = xe[j, e] - x0_t[i]
+            for k in range(m):
+                X = xe[j, c_lo + k] - x0i
                 u = abs(X)
                 sx = 1.0 if X > 0 else (-1.0 if X < 0 else 0.0)
                 if one_side:
-                    q = sx * st * (u * work[n + e] + vt * (work[n + ne + e] - lvt) - vb * (work[n + 2 * ne + e] - lvb))
+                    q = sx * st * (u * work[n + k] + vt * (work[n + m + k] - lvt) - vb * (work[n + 2 * m + k] - lvb))
                 else:
-                    lu = work[n + e]
-                    Ht = u * (work[n + ne + e] - lu) + vt * (work[n + 2 * ne + e] - lvt)
-                    Hb = u * (work[n + 3 * ne + e] - lu) + vb * (work[n + 4 * ne + e] - lvb)
+                    lu = work[n + k]
+                    Ht = u * (work[n + m + k] - lu) + vt * (work[n + 2 * m + k] - lvt)
+                    Hb = u * (work[n + 3 * m + k] - lu) + vb * (work[n + 4 * m + k] - lvb)
                     q = sx * st * Ht - sx * sb * Hb
-                if e > 0:
-                    acc += (q - q_prev) * weight[j, e - 1]
+                if k > 0:
+                    acc += (q - q_prev) * weight[j, c_lo + k - 1]
                 q_prev = q
-            n += stride * ne + 2
+            n += stride * m + 2
         I[i] = acc
 
 

@@ -669,6 +669,8 @@ class VehicleModel:
 
     def non_finite_bodies(self, q, q_t) -> list:
         """Names of the bodies whose coordinates or velocities are not finite."""
+        if math.isfinite(float(np.sum(q)) + float(np.sum(q_t))):
+            return []  # the usual case, in two sums (a sum of finite values overflows only beyond 1e308)
         ok = np.isfinite(np.asarray(q).reshape(self.n_bodies, 6)).all(axis=1) & \
             np.isfinite(np.asarray(q_t).reshape(self.n_bodies, 6)).all(axis=1)
         return [self.topology.bodies[i].name for i in np.flatnonzero(~ok)]
@@ -787,7 +789,8 @@ class VehicleModel:
             else:
                 full, full_t = self._coordinates()
                 q_all, q_t_all = full[self._object_index], full_t[self._object_index]
-            if last is None or not (np.array_equal(last[1], q_all) and np.array_equal(last[2], q_t_all)):
+            if last is None or not (last[1].tobytes() == np.asarray(q_all, dtype=float).tobytes()
+                                    and last[2].tobytes() == np.asarray(q_t_all, dtype=float).tobytes()):
                 self.generalized_forces(t, q_all, q_t_all)
             if track is not None:
                 # the supports' channels need the DOFs the vehicle does not see (sleepers, slabs)
