@@ -30,6 +30,7 @@ from exudyn.utilities import RigidBodyInertia
 
 import exudyn.itemInterface as eii
 
+from vtsim.engine.recorder import all_finite
 from vtsim.engine.wheel_rail import WheelRailElement, rotation_from_rotation_vector
 from vtsim.vehicle.statics import GRAVITY
 
@@ -669,8 +670,8 @@ class VehicleModel:
 
     def non_finite_bodies(self, q, q_t) -> list:
         """Names of the bodies whose coordinates or velocities are not finite."""
-        if math.isfinite(float(np.sum(q)) + float(np.sum(q_t))):
-            return []  # the usual case, in two sums (a sum of finite values overflows only beyond 1e308)
+        if all_finite(np.asarray(q, dtype=float).ravel(), np.asarray(q_t, dtype=float).ravel()):
+            return []  # the usual case, in one compiled pass
         ok = np.isfinite(np.asarray(q).reshape(self.n_bodies, 6)).all(axis=1) & \
             np.isfinite(np.asarray(q_t).reshape(self.n_bodies, 6)).all(axis=1)
         return [self.topology.bodies[i].name for i in np.flatnonzero(~ok)]

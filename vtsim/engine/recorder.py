@@ -120,6 +120,17 @@ class PatchOutput:
 
 # ================================================================================= kernels
 @kernel
+def all_finite(a, b):
+    """True when every value of the 1-d arrays ``a`` and ``b`` is finite (one compiled pass, no temporaries)."""
+    acc = 0.0
+    for v in a:
+        acc += v * 0.0
+    for v in b:
+        acc += v * 0.0
+    return acc == 0.0  # inf * 0 and nan * 0 are nan
+
+
+@kernel
 def record_kernel(i, out, lay, q, q_t0, reference_positions, s_body, first, trk, trk_p, side, q_static, tbuf,
                   cbuf, wbuf, bbuf, ever):
     """Write sample ``i`` of one element evaluation into the buffers.

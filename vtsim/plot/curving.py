@@ -22,6 +22,30 @@ def _pyplot():
     return plt
 
 
+#: Points per line beyond which a plotted signal is reduced to the minimum and maximum of each of this many bins
+#: (in time order): at the figures' width (about 1000 pixels) the picture is the same, peaks included, and an 18 s
+#: run's 18 000 samples per line draw in a fraction of the time.
+PLOT_BINS = 2000
+
+
+def envelope(x, y, bins: int = PLOT_BINS):
+    """``(x, y)`` reduced to the samples of the minimum and the maximum of ``y`` in each of ``bins`` equal runs of
+    samples, in their order (all samples when there are fewer than ``2 bins``). NaN (gaps) are kept where a bin
+    holds nothing else."""
+    y = np.asarray(y)
+    n = y.shape[0]
+    if n <= 2 * bins:
+        return x, y
+    per = n // bins
+    m = per * bins
+    yb = y[:m].reshape(bins, per)
+    nan = np.isnan(yb)
+    lo = np.where(nan, np.inf, yb).argmin(axis=1)
+    hi = np.where(nan, -np.inf, yb).argmax(axis=1)
+    start = np.arange(bins) * per
+    idx = np.unique(np.concatenate([start + lo, start + hi, np.arange(m, n)]))
+    return np.asarray(x)[idx], y[idx]
+
 
 def plot_results(results, out=None, fmt: str = "png") -> list:
     """Write the standard curving figures of ``results``; returns the file paths.
@@ -63,9 +87,9 @@ def plot_results(results, out=None, fmt: str = "png") -> list:
     fig, axes = plt.subplots(3, 1, figsize=(9, 9), sharex=True)
     for j, label in enumerate(wheel_labels):
         style = "-" if label.endswith("left") else "--"
-        axes[0].plot(s, results["wheel.Q"][:, j] / 1e3, style, label=label)
-        axes[1].plot(s, results["wheel.Y"][:, j] / 1e3, style, label=label)
-        axes[2].plot(s, results["wheel.Y_over_Q"][:, j], style, label=label)
+        axes[0].plot(*envelope(s, results["wheel.Q"][:, j] / 1e3), style, label=label)
+        axes[1].plot(*envelope(s, results["wheel.Y"][:, j] / 1e3), style, label=label)
+        axes[2].plot(*envelope(s, results["wheel.Y_over_Q"][:, j]), style, label=label)
     axes[0].set_ylabel("Q (kN)")
     axes[1].set_ylabel("Y (kN)")
     axes[2].set_ylabel("Y/Q")
@@ -80,8 +104,8 @@ def plot_results(results, out=None, fmt: str = "png") -> list:
     rows = [i for i, name in enumerate(body_labels) if name.startswith("ws") and "." not in name]
     fig, axes = plt.subplots(2, 1, figsize=(9, 6), sharex=True)
     for i in rows:
-        axes[0].plot(s, results["body.y"][:, i] * 1e3, label=body_labels[i])
-        axes[1].plot(s, results["body.yaw"][:, i] * 1e3, label=body_labels[i])
+        axes[0].plot(*envelope(s, results["body.y"][:, i] * 1e3), label=body_labels[i])
+        axes[1].plot(*envelope(s, results["body.yaw"][:, i] * 1e3), label=body_labels[i])
     axes[0].set_ylabel("lateral displacement (mm)")
     axes[1].set_ylabel("angle of attack (mrad)")
     axes[1].set_xlabel(xlabel)
@@ -100,7 +124,7 @@ def plot_results(results, out=None, fmt: str = "png") -> list:
         data = np.where(active, results[name] * scale, np.nan)
         for j, label in enumerate(contact_labels):
             if label.startswith("ws1") and np.any(active[:, j]):
-                ax.plot(s, data[:, j], ".", ms=1.5, label=label)
+                ax.plot(*envelope(s, data[:, j]), ".", ms=1.5, label=label)
         ax.set_ylabel(ylabel)
         ax.grid(True, alpha=0.3)
     axes[0].legend(fontsize=7, ncol=3, markerscale=6)
@@ -118,7 +142,7 @@ def plot_results(results, out=None, fmt: str = "png") -> list:
                 continue
             data = results[name] * scale
             for j, label in enumerate(wheel_labels):
-                ax.plot(s, data[:, j], "-" if label.endswith("left") else "--", lw=0.8, label=label)
+                ax.plot(*envelope(s, data[:, j]), "-" if label.endswith("left") else "--", lw=0.8, label=label)
             ax.set_ylabel(ylabel)
             ax.grid(True, alpha=0.3)
         axes[0].set_title("flexible track under each wheel", fontsize=9)
