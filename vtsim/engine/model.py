@@ -588,13 +588,11 @@ class VehicleModel:
         el._s_guess = s_guess
         # the mean of the coupling blocks over the wheels' positions a few steps ahead (TRACK_JACOBIAN_LEADS)
         speed = last._out[last._layout[1]:last._layout[2]].reshape(7, nw)[fe.WH_SPEED]
-        blocks = []
-        for lead in self.TRACK_JACOBIAN_LEADS:
-            interp = tr.interpolation_ahead(lead * self._step * speed) if lead and self._step else None
-            blocks.append(tr.jacobian_blocks(last, position, rotation, q, sens_f, sens_m, f_q, f_v, interp))
-        local = np.concatenate([blk[0] for blk in blocks])
-        Jwr, Jrw, Jrr = (np.concatenate([blk[i] for blk in blocks]) / len(blocks) for i in (1, 2, 3))
-        body = np.tile(el.wheels.body, len(blocks))
+        interps = [tr.interpolation_ahead(lead * self._step * speed) if lead and self._step else None
+                   for lead in self.TRACK_JACOBIAN_LEADS]
+        local, Jwr, Jrw, Jrr = tr.jacobian_blocks(last, position, rotation, q, sens_f, sens_m, f_q, f_v, interps)
+        Jwr, Jrw, Jrr = (J / len(interps) for J in (Jwr, Jrw, Jrr))
+        body = np.tile(el.wheels.body, len(interps))
         nv = 6 * self.n_bodies
         n = self._n_object
         nl = local.shape[1]

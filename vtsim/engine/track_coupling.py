@@ -252,7 +252,7 @@ class TrackCoupling:
         return dofs, B
 
     def jacobian_blocks(self, last, position, rotation, q_bodies, sens_f, sens_m, f_q: float, f_v: float,
-                        interp=None):
+                        interps=(None,)):
         """Coupling blocks of the Jacobian of the left-hand side, ``-(f_q dQ/dq + f_v dQ/dq_t)``.
 
         Each wheel's contact loads depend on the motion of its rail relative to the wheel: the offsets
@@ -272,21 +272,18 @@ class TrackCoupling:
             The bodies' coordinates (rotation vectors for the right Jacobian of the rotation coordinates).
         sens_f, sens_m : ndarray, (W, 3, 5)
         f_q, f_v : float
-        interp : (dofs, N), optional
-            The rail elements and shape functions to couple with (default: at the wheels' positions); see
-            :meth:`interpolation_ahead`.
+        interps : sequence of (dofs, N) or None
+            The rail elements and shape functions to couple with, one set of blocks each (None: at the wheels'
+            positions); see :meth:`interpolation_ahead`. What does not depend on them (the wheel side) is computed
+            once.
 
         Returns
         -------
-        local : (W, 10) coupled-local rail DOFs of each wheel
-        J_wr : (W, 6, 10) wheel body rows x rail columns
-        J_rw : (W, 10, 6) rail rows x wheel body columns
-        J_rr : (W, 10, 10)
+        local : (L W, 10) coupled-local rail DOFs of each wheel, the L sets of ``interps`` one after the other
+        J_wr : (L W, 6, 10) wheel body rows x rail columns
+        J_rw : (L W, 10, 6) rail rows x wheel body columns
+        J_rr : (L W, 10, 10)
         """
-        dofs, B = self.offset_map(interp)
-        # the velocity rows: the rail head's material velocity (lateral v - h phi, vertical w)
-        Bv = B[:, :2].copy()
-        Bv[:, 0] = B[:, 0] + self.nominal_height[:, None] * B[:, 2]
         out, layout = last._out, last._layout
         nw = len(self.side)
         o_rot, o_sc = layout[2], layout[3]
@@ -298,22 +295,10 @@ class TrackCoupling:
         wsum = fn.sum(axis=1)
         ay = np.sum(arm_y * fn, axis=1) / wsum
         az = np.sum(arm_z * fn, axis=1) / wsum
-        N = interp[1] if interp is not None else self._interp[2]
-        H = np.empty((nw, 2, N.shape[2]))
-        H[:, 0] = N[:, 0] - az[:, None] * N[:, 2]
-        H[:, 1] = N[:, 1] + ay[:, None] * N[:, 2]
         Tyz = T[:, :, 1:3]                                               # (W, 3, 2)
         # wheel body loads as generalised forces: global force, body-frame moment
         Rt_sm = np.einsum("wgi,wgc->wic", R, sens_m)                      # (W, 3, 5)
         S_gen = np.concatenate([sens_f, Rt_sm], axis=1)                  # (W, 6, 5)
-        # rail DOFs -> (r, u)
-        Jwr = -(f_q * np.einsum("wcr,wrj->wcj", S_gen[:, :, :3], B)
-                + f_v * np.einsum("wcr,wrj->wcj", S_gen[:, :, 3:], Bv))
-        # rail loads: Q_r = H^T (y, z of the force on the rail) = -H^T Tyz^T F_wheel
-        HT = np.einsum("wci,wgc->wig", H, Tyz)                            # (W, 10, 3): H^T Tyz^T
-        dQr_dq = -np.einsum("wig,wgr,wrj->wij", HT, sens_f[:, :, :3], B)
-        dQr_dqt = -np.einsum("wig,wgr,wrj->wij", HT, sens_f[:, :, 3:], Bv)
-        Jrr = -(f_q * dQr_dq + f_v * dQr_dqt)
         # wheel body coordinates -> the wheel's own offsets (translation, then rotation vector)
         a_w = self._centre_arm(last, position, body)                     # taping-line centre - body centre
         a_c = self._contact_arm(last, position, body, f_global)          # loaded contact - body centre
@@ -330,12 +315,30 @@ class TrackCoupling:
             t = T[:, :, axis]
             D[:, row, :3] = t
             D[:, row, 3:] = np.einsum("wg,wgk->wk", np.cross(a_c, t), R)   # q_t holds the body-frame omega
-        # a wheel's motion is its rail's opposite: dF/dq_wheel = -S C
-        dQr_dqw = np.einsum("wig,wgr,wrk->wik", HT, sens_f[:, :, :3], C)
-        dQr_dqtw = np.einsum("wig,wgr,wrk->wik", HT, sens_f[:, :, 3:], D)
-        Jrw = -(f_q * dQr_dqw + f_v * dQr_dqtw)
-        local = self._local[dofs]
-        return local, Jwr, Jrw, Jrr
+        # a wheel's motion is its rail's opposite: dF/dq_wheel = -S C; the force's part, before the rail's H^T
+        SC = np.einsum("wgr,wrk->wgk", sens_f[:, :, :3], C)               # (W, 3, 6)
+        SD = np.einsum("wgr,wrk->wgk", sens_f[:, :, 3:], D)
+        blocks = []
+        for interp in interps:
+            dofs, B = self.offset_map(interp)
+            # the velocity rows: the rail head's material velocity (lateral v - h phi, vertical w)
+            Bv = B[:, :2].copy()
+            Bv[:, 0] = B[:, 0] + self.nominal_height[:, None] * B[:, 2]
+            N = interp[1] if interp is not None else self._interp[2]
+            H = np.empty((nw, 2, N.shape[2]))
+            H[:, 0] = N[:, 0] - az[:, None] * N[:, 2]
+            H[:, 1] = N[:, 1] + ay[:, None] * N[:, 2]
+            # rail DOFs -> (r, u)
+            Jwr = -(f_q * np.einsum("wcr,wrj->wcj", S_gen[:, :, :3], B)
+                    + f_v * np.einsum("wcr,wrj->wcj", S_gen[:, :, 3:], Bv))
+            # rail loads: Q_r = H^T (y, z of the force on the rail) = -H^T Tyz^T F_wheel
+            HT = np.einsum("wci,wgc->wig", H, Tyz)                        # (W, 10, 3): H^T Tyz^T
+            dQr_dq = -np.einsum("wig,wgr,wrj->wij", HT, sens_f[:, :, :3], B)
+            dQr_dqt = -np.einsum("wig,wgr,wrj->wij", HT, sens_f[:, :, 3:], Bv)
+            Jrr = -(f_q * dQr_dq + f_v * dQr_dqt)
+            Jrw = -(f_q * np.einsum("wig,wgk->wik", HT, SC) + f_v * np.einsum("wig,wgk->wik", HT, SD))
+            blocks.append((self._local[dofs], Jwr, Jrw, Jrr))
+        return tuple(np.concatenate([blk[i] for blk in blocks]) for i in range(4))
 
     @staticmethod
     def _centre_arm(last, position, body):
