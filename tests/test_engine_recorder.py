@@ -148,3 +148,17 @@ def test_a_sample_holds_the_elements_quantities():
     np.testing.assert_allclose(np.diff(res["body.s"], axis=0) / dt[:, None], 60 / 3.6, rtol=1e-3)
     np.testing.assert_allclose(np.diff(res["distance"]) / dt, 60 / 3.6, rtol=1e-3)
     assert res["distance"][0] == 0.0
+
+
+def test_the_finite_check_finds_nan_and_inf_anywhere():
+    from vtsim.engine.recorder import all_finite
+
+    a = np.linspace(-1.0, 1.0, 90) * 1e308   # finite values near the end of the range (no overflow in the check)
+    b = np.zeros(90)
+    assert all_finite(a, b)
+    for bad in (np.nan, np.inf, -np.inf):
+        a_bad, b_bad = a.copy(), b.copy()
+        a_bad[37] = bad
+        b_bad[89] = bad
+        assert not all_finite(a_bad, b)
+        assert not all_finite(a, b_bad)
