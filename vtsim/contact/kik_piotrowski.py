@@ -111,7 +111,7 @@ def sqrt_antiderivative(t):
 #: and the strip width) from the target take the midpoint rule with its second-order correction instead of the
 #: exact integral of ``1/r`` (see :func:`strip_influence`); the cells nearer than that, which carry the singular part,
 #: stay exact. The rule's error per cell is about ``(h/r)^4 / 80`` of the cell's integral: below 2e-4 at the boundary,
-#: and the influence sums of a patch change by less than 1e-5 of their value (``tests/test_contact_nonhertz.py``).
+#: and the influence sums of a patch change by less than 2e-5 of their value (``tests/test_contact_nonhertz.py``).
 FAR_FIELD = 3.0
 
 

@@ -22,9 +22,9 @@ def _pyplot():
     return plt
 
 
-#: Points per line beyond which a plotted signal is reduced to the minimum and maximum of each of this many bins
-#: (in time order): at the figures' width (about 1000 pixels) the picture is the same, peaks included, and an 18 s
-#: run's 18 000 samples per line draw in a fraction of the time.
+#: A plotted signal of more than twice this many points is reduced to the minimum and maximum of each of this many
+#: bins (in time order): at the figures' width (about 1000 pixels) the picture is the same, peaks included, and an
+#: 18 s run's 18 000 samples per line draw in a fraction of the time.
 PLOT_BINS = 2000
 
 
