@@ -62,7 +62,7 @@ def _post_inputs(directory: Path) -> dict:
 def _study_inputs(directory: Path) -> dict:
     """The summary table the ``docs/study.md`` example reads, with the columns it uses (values of the shipped
     seven-curve study's R300 cases)."""
-    folder = directory / "studies" / "study_seed004_curves"
+    folder = directory / "studies" / "study_yang2022_curves"
     folder.mkdir(parents=True)
     (folder / "summary.csv").write_text(
         "case,radius_m,gauge_corner_mu,ws1.right.TFI_mean_N,ws1.right.EI_mean_N\n"
