@@ -357,8 +357,7 @@ class VehicleModel:
         q_tt = np.array(sd.GetODE2Coordinates_tt(configuration=exu.ConfigurationType.Current))
         tr = self.track
         i_f, i_c = self._track_index
-        qs, qts = tr.shift(tr.join(q[i_f], q[i_c]), tr.join(q_t[i_f], q_t[i_c]))
-        qtts = tr.structure.shift(tr.join(q_tt[i_f], q_tt[i_c]), tr.shift_periods)
+        qs, qts, qtts = tr.shift(*(tr.join(v[i_f], v[i_c]) for v in (q, q_t, q_tt)))
         q[i_f], q[i_c] = tr.split(qs)
         q_t[i_f], q_t[i_c] = tr.split(qts)
         q_tt[i_f], q_tt[i_c] = tr.split(qtts)

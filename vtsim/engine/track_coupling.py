@@ -148,14 +148,14 @@ class TrackCoupling:
         """True when the leading wheel has run one shift distance through the window."""
         return s_lead - self.structure.start >= self.x0[self.lead] + self.shift_distance
 
-    def shift(self, q_structure, q_t_structure):
-        """Move the window forward by one shift distance; returns the shifted state (structure order)."""
+    def shift(self, *states):
+        """Move the window forward by one shift distance; returns the given state vectors (structure order:
+        displacements, velocities, accelerations) shifted with it."""
         s = self.structure
-        q = s.shift(q_structure, self.shift_periods)
-        q_t = s.shift(q_t_structure, self.shift_periods)
+        shifted = tuple(s.shift(v, self.shift_periods) for v in states)
         s.start += self.shift_distance
         self.shifts += 1
-        return q, q_t
+        return shifted
 
     # ----------------------------------------------------------------------------------------- element side
     def _interpolation(self, s, irr=None):
