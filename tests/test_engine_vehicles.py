@@ -68,6 +68,25 @@ def test_tram_static_loads_sum_to_its_weight():
     assert per_bogie[1] > per_bogie[0] and per_bogie[2] > per_bogie[3]
 
 
+def test_tram_rolls_steadily_on_straight_smooth_track():
+    # On straight track without irregularity a symmetric vehicle at constant speed is in a steady state: each wheel
+    # keeps its static load (closed form: nothing excites it). The independent wheels spin through a half turn
+    # every 0.26 s at 15 km/h; a bearing that resolved its static preload in a frame turning with the spin (as
+    # Exudyn's intrinsic RigidBodySpringDamper does) kicked each wheel on its bearing once a revolution, and the
+    # loads swung by 0.3 kN (standard deviation) after one second, growing to full unloading within seven.
+    scenario = load_scenario("tram_curve_R50")
+    run = scenario.settings.run.replace(preset="fast", solver=None, time_step=None)
+    results = simulate(scenario.with_settings(irregularities=(), run=run), duration=1.2)
+    assert results.status == "completed", results.metadata["failure"]
+    lead = results["body.s"].max(axis=1)
+    steady = (results.time > 0.2) & (lead < 39.0)           # the leading axle before the transition at 40 m
+    assert steady.sum() > 500
+    q = results["wheel.Q"][steady]
+    q_static = np.array(results.metadata["static_wheel_load"])
+    assert np.max(np.ptp(q, axis=0)) < 1e-3 * q_static.max()   # measured: well under 0.1 %
+    assert np.allclose(q[:, 0::2], q[:, 1::2], rtol=1e-4)      # left and right alike
+
+
 def test_results_file_is_self_describing_and_readable_without_vtsim(metro_short, tmp_path):
     import h5py
 

@@ -80,8 +80,8 @@ class EnergyMeter:
                               + np.sum(self.inertia * q_t[:, 3:] ** 2))
         gravity = float(GRAVITY * np.sum(self.mass * position[:, 2]))
         elastic = damping = 0.0
-        for obj, k, d, offset in model._connectors:
-            disp, vel = model.connector_motion(obj)
+        for obj, k, d, offset, kind in model._connectors:
+            disp, vel = model.connector_motion(obj, kind)
             disp = disp - offset
             elastic += 0.5 * float(np.sum(k * disp ** 2))
             damping += float(np.sum(d * vel ** 2))

@@ -201,7 +201,9 @@ class VehicleModel:
             self.nodes.append(d["nodeNumber"])
             self.objects.append(d["bodyNumber"])
         ground = None
-        self._connectors = []   # (object, stiffness, damping, offset) of each linear connection, for the energy
+        #: (object, stiffness, damping, offset, kind) of each linear connection, for the energy: kind "rigid" (a
+        #: RigidBodySpringDamper, 6 components) or "cartesian" (a CartesianSpringDamper, 3 translations)
+        self._connectors = []
         index = {b.name: i for i, b in enumerate(topology.bodies)}
         for n, c in enumerate(topology.connections):
             i1 = index[c.body1]
@@ -228,15 +230,13 @@ class VehicleModel:
             delta0 = np.zeros(6)
             delta0[:3] = (self.reference_positions[i1] + local1) - p
             offset = delta0 + np.divide(statics.connection_force[n], k, out=np.zeros(6), where=k > 0)
-            # A wheel bearing has body1 spinning: the intrinsic formulation (matrix logarithm of the relative
-            # rotation) keeps roll and yaw small at any spin angle, where Tait-Bryan angles would flip; its mid
-            # frame is harmless because the bearing is isotropic about the spin axis.
-            intrinsic = c.kind == "wheel_bearing"
+            if c.kind == "wheel_bearing":
+                self._add_wheel_bearing(body0, local0, self.objects[i1], local1, k, dmp, offset)
+                continue
             con = mbs.CreateRigidBodySpringDamper(itemNumbers=[body0, self.objects[i1]], localPosition0=list(local0),
                                                   localPosition1=list(local1), stiffness=np.diag(k),
-                                                  damping=np.diag(dmp), offset=list(offset),
-                                                  useIntrinsicFormulation=intrinsic, show=False)
-            self._connectors.append((con, k, dmp, offset))
+                                                  damping=np.diag(dmp), offset=list(offset), show=False)
+            self._connectors.append((con, k, dmp, offset, "rigid"))
         coupled_nodes = []
         if track is not None:
             coupled_nodes = self._add_track(track)
@@ -479,12 +479,50 @@ class VehicleModel:
                     state[name][rotors.slots] = rotors.last[name]
             control.drive_state = state
 
-    def connector_motion(self, obj):
-        """Local displacement and rotation, and velocity and angular velocity, of a linear connection (6 each, in
-        its body0 axes, as its stiffness and damping act)."""
-        out, kind = self.mbs.GetObjectOutput, exu.OutputVariableType
-        return (np.concatenate([out(obj, kind.DisplacementLocal), out(obj, kind.Rotation)]),
-                np.concatenate([out(obj, kind.VelocityLocal), out(obj, kind.AngularVelocityLocal)]))
+    def connector_motion(self, obj, kind="rigid"):
+        """Displacement (and rotation) and velocity (and angular velocity) of a linear connection, as its stiffness
+        and damping act: 6 components each in its body0 axes for a ``"rigid"`` one, the 3 translations in global
+        axes for a ``"cartesian"`` one."""
+        out, var = self.mbs.GetObjectOutput, exu.OutputVariableType
+        if kind == "cartesian":
+            return np.asarray(out(obj, var.Displacement)), np.asarray(out(obj, var.Velocity))
+        return (np.concatenate([out(obj, var.DisplacementLocal), out(obj, var.Rotation)]),
+                np.concatenate([out(obj, var.VelocityLocal), out(obj, var.AngularVelocityLocal)]))
+
+    def _add_wheel_bearing(self, body0, local0, wheel, local1, k, dmp, offset):
+        """The penalty bearing of an independent wheel, as two Exudyn connectors.
+
+        The wheel spins about its axle through any angle, so the bearing cannot measure its rotations by
+        Tait-Bryan angles (they lock at a quarter turn about the middle axis). Exudyn's intrinsic formulation of
+        the RigidBodySpringDamper measures them by the logarithm of the relative rotation, but it also resolves
+        displacement, stiffness and offset in its mid frame, which turns with half the spin angle and flips by a
+        half turn each time the spin angle passes pi. An offset that carries the static bearing load (about 28 kN
+        on a tram wheel, 0.14 mm of spring) then turns around the axle and jumps once a revolution; each jump
+        kicks the wheel's mode on its bearing (about 150 Hz), and on straight smooth track the tram's wheel loads
+        grew until wheels unloaded. Hence the translations are a CartesianSpringDamper in global axes (the
+        translational stiffness and damping are isotropic, so the axes they act in do not matter; the offset is
+        given in the vehicle's axes at the start, which are the global ones, and on canted track the tilt of the
+        static load moves the wheel's equilibrium on its bearing by microns), and only roll and yaw, isotropic
+        about the spin axis, go through the intrinsic RigidBodySpringDamper, without offset (a wheel bearing
+        carries no static roll or yaw moment that needs a preload: its wheel's contact lies under its centre).
+        """
+        mbs = self.mbs
+        if not (np.ptp(k[:3]) == 0.0 and np.ptp(dmp[:3]) == 0.0 and k[3] == k[5] and dmp[3] == dmp[5]):
+            raise ValueError("a wheel bearing needs isotropic translational stiffness and damping and equal roll "
+                             f"and yaw ones (got stiffness {k}, damping {dmp})")
+        m0 = mbs.AddMarker(eii.MarkerBodyPosition(bodyNumber=body0, localPosition=list(local0)))
+        m1 = mbs.AddMarker(eii.MarkerBodyPosition(bodyNumber=wheel, localPosition=list(local1)))
+        cart = mbs.AddObject(eii.CartesianSpringDamper(markerNumbers=[m0, m1], stiffness=list(k[:3]),
+                                                        damping=list(dmp[:3]), offset=list(offset[:3]),
+                                                        visualization=eii.VCartesianSpringDamper(show=False)))
+        self._connectors.append((cart, k[:3], dmp[:3], np.asarray(offset[:3], dtype=float), "cartesian"))
+        k_rot = np.concatenate([np.zeros(3), k[3:]])
+        d_rot = np.concatenate([np.zeros(3), dmp[3:]])
+        rot = mbs.CreateRigidBodySpringDamper(itemNumbers=[body0, wheel], localPosition0=list(local0),
+                                              localPosition1=list(local1), stiffness=np.diag(k_rot),
+                                              damping=np.diag(d_rot), offset=[0.0] * 6,
+                                              useIntrinsicFormulation=True, show=False)
+        self._connectors.append((rot, k_rot, d_rot, np.zeros(6), "rigid"))
 
     def track_reference(self):
         """Mean track position (m) and unit tangent of the wheels at the element's last evaluation."""
