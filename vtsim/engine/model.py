@@ -235,7 +235,8 @@ class VehicleModel:
                 continue
             con = mbs.CreateRigidBodySpringDamper(itemNumbers=[body0, self.objects[i1]], localPosition0=list(local0),
                                                   localPosition1=list(local1), stiffness=np.diag(k),
-                                                  damping=np.diag(dmp), offset=list(offset), show=False)
+                                                  damping=np.diag(dmp), offset=list(offset),
+                                                  useIntrinsicFormulation=False, show=False)
             self._connectors.append((con, k, dmp, offset, "rigid"))
         coupled_nodes = []
         if track is not None:
