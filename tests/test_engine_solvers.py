@@ -23,7 +23,7 @@ def _fast(scenario):
 
 
 def _reference(scenario):
-    return _with(scenario, preset="reference", solver=None, time_step=None)
+    return _with(scenario, preset="reference", solver=None, time_step=None, newton_tolerance=None)
 
 
 def _in_circle(results, s_start, s_end, margin=5.0):
@@ -131,18 +131,18 @@ def test_fast_preset_agrees_with_reference_for_the_tread_contact_vehicle():
 
 
 @pytest.mark.slow
-@pytest.mark.xfail(strict=True, reason="the fast preset misses the tram's flange and impact loads: Q differs from "
-                   "RK44 1e-4 s by 50-150 kN where the signals span 60-150 kN")
 def test_fast_preset_agrees_with_reference_for_the_tram():
-    # the tram of Beretta et al. (2005) (independent wheels, flange contact, low-level irregularity) into the R50
-    # curve: all wheels compared from the moment the leading axle is 5 m into the circle
+    # the tram of Beretta et al. (2005) (independent wheels, flange contact of the leading wheels, low-level
+    # irregularity) through the R50 curve at 15 km/h, with the example's Newton tolerance of 1e-3; compared while all
+    # eight axles are in the circle (its first and last axles are 31 m apart, so the run ends with the first axle
+    # near the circle's far end). Measured: Q 1.1 %, Y 1.5 %, lateral positions 0.03 % of the range (with the
+    # default tolerance 1e-2: 4.4 %, 5.2 % and 0.06 %, the axle bridges' 12 Hz yaw swinging out of phase)
     scenario = load_scenario("tram_curve_R50")
+    assert scenario.settings.run.newton_tolerance == 1e-3
     s0, s1 = _circle(scenario)
-    fast = simulate(_fast(scenario), duration=8.0)
-    ref = simulate(_reference(scenario), duration=8.0)
+    fast = simulate(_fast(scenario), duration=18.5)
+    ref = simulate(_reference(scenario), duration=18.5)
     assert fast.status == ref.status == "completed"
-    labels = ref.group_labels("body")
-    axles = [i for i, b in enumerate(labels) if b.startswith("ws") and "." not in b]
-    mask = ref["body.s"][:, axles].max(axis=1) > s0 + 5.0   # from the leading axle 5 m into the circle on
-    assert mask.sum() > 300
+    mask = _in_circle(ref, s0, s1)
+    assert mask.sum() > 3000
     _agree(fast, ref, mask)

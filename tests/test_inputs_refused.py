@@ -390,3 +390,18 @@ def test_bad_drive_characteristic_is_refused(tmp_path, drive, key, expected):
     body = 'vehicle = "metro_b"\ntrack = "rigid_cn60"\n' + R400 + '[[drive]]\nwheelsets = [1]\n' + drive
     message = _refused(_scenario(tmp_path, body))
     assert "s.toml" in message and key in message and expected in message
+
+
+def test_newton_tolerance_is_refused_with_an_explicit_solver_and_used_with_an_implicit_one(tmp_path):
+    body = 'vehicle = "metro_b"\ntrack = "rigid_cn60"\n' + R400
+    path = _scenario(tmp_path, body, run='[run]\ndistance = "100 m"\npreset = "reference"\nnewton_tolerance = 1e-3\n')
+    message = _refused(path)
+    assert "s.toml" in message and "newton_tolerance" in message and "explicit solver RK44" in message
+    # with an implicit solver it reaches the engine's settings
+    from vtsim.simulation import _solver_settings
+
+    path = _scenario(tmp_path, body, run='[run]\ndistance = "100 m"\npreset = "fast"\nnewton_tolerance = 1e-3\n',
+                     name="t.toml")
+    assert _solver_settings(load_scenario(path)).newton_tolerance == 1e-3
+    path = _scenario(tmp_path, body, name="u.toml")
+    assert _solver_settings(load_scenario(path)).newton_tolerance == 1e-2

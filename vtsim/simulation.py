@@ -273,6 +273,7 @@ def shortest_feature_time(scenario) -> float | None:
 
 def _solver_settings(scenario):
     from vtsim.engine.model import SolverSettings
+    from vtsim.params.schemas_scenario import DEFAULT_NEWTON_TOLERANCE
 
     run = scenario.run
     names = {"RK44": "rk44", "DOPRI5": "dopri5", "ODE23": "ode23", "GeneralizedAlpha": "generalized_alpha",
@@ -285,7 +286,8 @@ def _solver_settings(scenario):
         if passage is not None:
             step = min(step, passage / STEPS_PER_FEATURE)
     output_step = max(step, 1e-3)
-    return SolverSettings(method=method, step=step, output_step=output_step,
+    tolerance = run.newton_tolerance if run.newton_tolerance is not None else DEFAULT_NEWTON_TOLERANCE
+    return SolverSettings(method=method, step=step, output_step=output_step, newton_tolerance=tolerance,
                           patch_every=int(scenario.output.patch_every))
 
 

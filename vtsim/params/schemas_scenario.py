@@ -32,6 +32,12 @@ TANGENTIAL_MODELS = ("fastsim", "fastrip", "fastrip_yaw", "polach", "polach2005"
 SOLVER_PRESETS = {"fast": ("GeneralizedAlpha", 1e-3), "accurate": ("GeneralizedAlpha", 2.5e-4),
                   "reference": ("RK44", 1e-4)}
 SOLVERS = ("RK44", "DOPRI5", "ODE23", "GeneralizedAlpha", "TrapezoidalIndex2")
+#: The solvers that iterate with Newton (and take ``newton_tolerance``).
+IMPLICIT_SOLVERS = ("GeneralizedAlpha", "TrapezoidalIndex2")
+#: Newton tolerance of the implicit solvers unless a scenario sets one: a step's residual reduced a hundredfold.
+#: Enough for the metro cars (tests/test_engine_solvers.py); the tram with independent wheels needs 1e-3, see
+#: examples/tram_curve_R50.toml.
+DEFAULT_NEWTON_TOLERANCE = 1e-2
 
 
 def _increasing(key, values):
@@ -189,6 +195,10 @@ class Run(Schema):
                             "free from it under the [[drive]] efforts (false)")
     solver: str | None = choice(SOLVERS, default=None, doc="Exudyn solver")
     time_step: float | None = quantity("time", gt=0.0, le=0.01, default=None, doc="time step")
+    newton_tolerance: float | None = quantity(
+        "dimensionless", gt=0.0, lt=1.0, default=None,
+        doc="implicit solvers: factor by which Newton's iteration must reduce the residual of a step (default "
+            f"{DEFAULT_NEWTON_TOLERANCE:g})")
 
     def _validate(self):
         if (self.duration is None) == (self.distance is None):
@@ -196,6 +206,10 @@ class Run(Schema):
         if self.preset is None and (self.solver is None or self.time_step is None):
             raise FieldError("preset", None, "a preset ('fast', 'accurate' or 'reference') or both solver and "
                              "time_step")
+        if self.newton_tolerance is not None and self.solver_name not in IMPLICIT_SOLVERS:
+            raise FieldError("newton_tolerance", self.newton_tolerance,
+                             f"no value with the explicit solver {self.solver_name} (only with "
+                             f"{' or '.join(IMPLICIT_SOLVERS)}, e.g. the 'fast' and 'accurate' presets)")
 
     @property
     def solver_name(self) -> str:
