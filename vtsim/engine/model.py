@@ -497,10 +497,10 @@ class VehicleModel:
         Tait-Bryan angles (they lock at a quarter turn about the middle axis). Exudyn's intrinsic formulation of
         the RigidBodySpringDamper measures them by the logarithm of the relative rotation, but it also resolves
         displacement, stiffness and offset in its mid frame, which turns with half the spin angle and flips by a
-        half turn each time the spin angle passes pi. An offset that carries the static bearing load (about 28 kN
-        on a tram wheel, 0.14 mm of spring) then turns around the axle and jumps once a revolution; each jump
-        kicks the wheel's mode on its bearing (about 150 Hz), and on straight smooth track the tram's wheel loads
-        grew until wheels unloaded. Hence the translations are a CartesianSpringDamper in global axes (the
+        half turn each time the spin angle passes pi. An offset that carries the static bearing load (about 37 kN
+        on a wheel of the loaded tram) then turns around the axle and jumps once a revolution; each jump kicked
+        the wheel's mode on its bearing, and on straight smooth track the tram's wheel loads grew until wheels
+        unloaded. Hence the translations are a CartesianSpringDamper in global axes (the
         translational stiffness and damping are isotropic, so the axes they act in do not matter; the offset is
         given in the vehicle's axes at the start, which are the global ones, and on canted track the tilt of the
         static load moves the wheel's equilibrium on its bearing by microns), and only roll and yaw, isotropic

@@ -209,9 +209,10 @@ def _traffic_report(study, folder, plt) -> list[str]:
         lines.append(f"wrote {folder / f'spectra_{name}.png'}")
     for rail, cyc in sorted(spec.q_cycles.items()):
         counted = spec.wheel_passages[rail]
+        # the two counts are sums of weighted samples: with no wheel unloaded they differ by round-off, either way
         lines.append(f"{rail} rail: {counted:.6g} wheel passages = {spec.passages:.6g} passages x "
                      f"{counted / spec.passages:.4g} wheels (the vehicle has {spec.wheels[rail]} on this rail); "
-                     f"{cyc[0]:.6g} of them with Q > 0 ({100 * (1 - cyc[0] / counted):.2f} % of the samples with "
+                     f"{cyc[0]:.6g} of them with Q > 0 ({max(0.0, 100 * (1 - cyc[0] / counted)):.2f} % of the samples with "
                      "the wheel unloaded to zero)")
     rails = sorted(spec.position_pressure)
     fig, axes = plt.subplots(1, len(rails), figsize=(6 * len(rails), 4.5), constrained_layout=True, squeeze=False)
