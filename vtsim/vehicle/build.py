@@ -22,9 +22,9 @@ TAPING_LINE_FROM_INNER_FACE = 0.070
 #: reference step of 1e-4 s (a 220 kg wheel on it and its Hertz contact: omega h = 0.4; roll and yaw of a
 #: 5 kg m^2 wheel: 0.6; RK44 holds to 2.8). The wheel's modes on it lie near 400 Hz (rolling fore-aft) and
 #: 500 Hz (vertical and lateral), above the band the contact model resolves. With it the tram of Beretta et al.
-#: (2005) curves quasi-statically and the fast preset agrees with RK44 (tests/test_engine_solvers.py); a ten times
-#: softer penalty (wheel modes from 130 Hz) costs the implicit solver fewer Newton iterations on tangent track but
-#: has not been checked in the curve.
+#: (2005) curves quasi-statically and the fast preset agrees with RK44 (tests/test_engine_solvers.py). A ten times
+#: softer penalty (wheel modes from 130 Hz) let each axle ring as it entered the R = 50 m curve: bursts of about a
+#: second with the wheel loads' standard deviation up to 14 kN, against 0.1-1.2 kN at this stiffness.
 BEARING_STIFFNESS = (2.0e9, 2.0e9, 2.0e9, 2.0e8, 0.0, 2.0e8)
 #: Damping of the bearing: the same 4-5 % of critical on the wheel's modes as the softer penalty had.
 BEARING_DAMPING = (6.3e4, 6.3e4, 6.3e4, 6.3e3, 0.0, 6.3e3)
