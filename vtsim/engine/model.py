@@ -32,6 +32,7 @@ import exudyn.itemInterface as eii
 
 from vtsim.engine.recorder import all_finite
 from vtsim.engine.wheel_rail import WheelRailElement, rotation_from_rotation_vector
+from vtsim.params.schemas_scenario import DEFAULT_NEWTON_TOLERANCE
 from vtsim.vehicle.statics import GRAVITY
 
 #: Bodies that spin about their own y axis (their suspension attachments are put on that axis).
@@ -73,7 +74,7 @@ class SolverSettings:
     patch_every: int = 0
     rtol: float = 1e-6
     atol: float = 1e-7
-    newton_tolerance: float = 1e-2
+    newton_tolerance: float = DEFAULT_NEWTON_TOLERANCE
     spectral_radius: float = 0.9
 
 
@@ -511,6 +512,9 @@ class VehicleModel:
         if not (np.ptp(k[:3]) == 0.0 and np.ptp(dmp[:3]) == 0.0 and k[3] == k[5] and dmp[3] == dmp[5]):
             raise ValueError("a wheel bearing needs isotropic translational stiffness and damping and equal roll "
                              f"and yaw ones (got stiffness {k}, damping {dmp})")
+        if np.max(np.abs(offset[3:])) > 1e-9:
+            raise ValueError(f"a wheel bearing with a static roll or yaw preload (offset {offset[3:]} rad) cannot be "
+                             "built: its intrinsic rotational connector would turn the preload with the spin")
         m0 = mbs.AddMarker(eii.MarkerBodyPosition(bodyNumber=body0, localPosition=list(local0)))
         m1 = mbs.AddMarker(eii.MarkerBodyPosition(bodyNumber=wheel, localPosition=list(local1)))
         cart = mbs.AddObject(eii.CartesianSpringDamper(markerNumbers=[m0, m1], stiffness=list(k[:3]),
