@@ -116,15 +116,20 @@ class RotorCoupling:
         last["rotor_speed"] = np.asarray(omega_m, dtype=float).copy()
         return teff - tc / i
 
-    def jacobian_triplets(self, q, f_q, f_v, right_jacobian):
+    def jacobian_triplets(self, q, f_q, f_v, increment_map, rot_kind):
         """Entries of the left-hand-side Jacobian ``-(f_q dQ/dq + f_v dQ/dq_t)`` of the couplings (rows, columns,
         values, in the vehicle object's coordinates).
 
         The coupling torque enters three rows (wheelset spin ``+T_c``, rotor ``-T_c/i``, bogie spin
         ``-(1 - 1/i) T_c``, both bodies in their own axes, the axle taken along the bogie's y axis) and depends on
         the rotor angle (1/i), the wheelset's and the bogie's rotation coordinates (their body-frame increments
-        about y, through the right Jacobian of the rotation vector) and the corresponding rates: a rank-one block
-        per wheelset. The gear loss's dependence on the sign of the power flow is left out."""
+        about y, through ``increment_map``: :func:`vtsim.engine.fast_element.increment_map`) and the corresponding
+        rates: a rank-one block per wheelset. A bogie's Tait-Bryan angles (``rot_kind`` of its body
+        ``ROT_XYZ``) take its row and its rate through the same map (their rates give the body-frame angular
+        velocity, their generalised force the torque mapped onto them). The gear loss's dependence on the sign of
+        the power flow is left out."""
+        from vtsim.engine.fast_element import ROT_XYZ
+
         rows, cols, vals = [], [], []
         q = np.asarray(q, dtype=float).reshape(-1)
         jr = np.empty((3, 3))
@@ -135,13 +140,17 @@ class RotorCoupling:
             recv = [(6 * w + _SPIN, 1.0), (r, -1.0 / i)]
             pos = [(r, 1.0 / i)]
             vel = [(r, 1.0 / i), (6 * w + _SPIN, -1.0)]
-            right_jacobian(*q[6 * w + _ROT:6 * w + 6], jr)
+            increment_map(int(rot_kind[w]), *q[6 * w + _ROT:6 * w + 6], jr)
             pos += [(6 * w + _ROT + m, -jr[1, m]) for m in range(3)]
             if b is not None:
-                recv.append((6 * b + _SPIN, -(1.0 - 1.0 / i)))
-                right_jacobian(*q[6 * b + _ROT:6 * b + 6], jr)
+                increment_map(int(rot_kind[b]), *q[6 * b + _ROT:6 * b + 6], jr)
                 pos += [(6 * b + _ROT + m, jr[1, m]) for m in range(3)]
-                vel.append((6 * b + _SPIN, 1.0))
+                if rot_kind[b] == ROT_XYZ:
+                    recv += [(6 * b + _ROT + m, -(1.0 - 1.0 / i) * jr[1, m]) for m in range(3)]
+                    vel += [(6 * b + _ROT + m, jr[1, m]) for m in range(3)]
+                else:
+                    recv.append((6 * b + _SPIN, -(1.0 - 1.0 / i)))
+                    vel.append((6 * b + _SPIN, 1.0))
             kq, cv = f_q * self.stiffness[k], f_v * self.damping[k]
             for row, g in recv:
                 for col, a in pos:

@@ -76,8 +76,9 @@ class EnergyMeter:
         q = np.asarray(q, dtype=float).reshape(-1, 6)
         q_t = np.asarray(q_t, dtype=float).reshape(-1, 6)
         position, rotation, velocity, omega = model.state_from_coordinates(q.ravel(), q_t.ravel())
+        body_omega = np.einsum("bji,bj->bi", rotation, omega)   # R^T omega: principal axes
         kinetic = 0.5 * float(np.sum(self.mass * np.sum(velocity ** 2, axis=1))
-                              + np.sum(self.inertia * q_t[:, 3:] ** 2))
+                              + np.sum(self.inertia * body_omega ** 2))
         gravity = float(GRAVITY * np.sum(self.mass * position[:, 2]))
         elastic = damping = 0.0
         for obj, k, d, offset, kind in model._connectors:

@@ -621,13 +621,45 @@ def element_kernel(position, rotation, velocity, omega, s_guess, irr, has_irr, c
     return out
 
 
+#: Rotation coordinates of a body's Exudyn node (``VehicleModel.rotation_kinds``): a Lie-group rotation vector
+#: (velocities: body-frame angular velocity; forces: body-frame torque) for the bodies that spin about their axle,
+#: Tait-Bryan angles x-y-z (velocities: the angle rates; forces: the torque mapped onto the angles) for the others.
+ROT_VECTOR, ROT_XYZ = 0, 1
+
+
 @kernel
-def state_kernel(q, q_t, reference_positions):
+def _xyz_rotation(a, b, c, R):
+    """``R = Rx(a) Ry(b) Rz(c)`` into ``R`` (3, 3): Exudyn's ``NodeRigidBodyRxyz``."""
+    ca, sa, cb, sb, cc, sc = math.cos(a), math.sin(a), math.cos(b), math.sin(b), math.cos(c), math.sin(c)
+    R[0, 0], R[0, 1], R[0, 2] = cb * cc, -cb * sc, sb
+    R[1, 0] = ca * sc + sa * sb * cc
+    R[1, 1] = ca * cc - sa * sb * sc
+    R[1, 2] = -sa * cb
+    R[2, 0] = sa * sc - ca * sb * cc
+    R[2, 1] = sa * cc + ca * sb * sc
+    R[2, 2] = ca * cb
+
+
+@kernel
+def _xyz_local_g(b, c, G):
+    """Body-frame angular velocity of the Tait-Bryan angle rates, ``omega_local = G psi_t``, into ``G`` (3, 3):
+    ``omega_local = Rz^T Ry^T e_x psi0_t + Rz^T e_y psi1_t + e_z psi2_t``. It also maps a change of the angles
+    onto the body-frame rotation increment, ``R(psi + d) = R(psi) exp([G d]x)`` to first order."""
+    cb, sb, cc, sc = math.cos(b), math.sin(b), math.cos(c), math.sin(c)
+    G[0, 0], G[0, 1], G[0, 2] = cb * cc, sc, 0.0
+    G[1, 0], G[1, 1], G[1, 2] = -cb * sc, cc, 0.0
+    G[2, 0], G[2, 1], G[2, 2] = sb, 0.0, 1.0
+
+
+@kernel
+def state_kernel(q, q_t, reference_positions, rot_kind):
     """Body states from Exudyn's ODE2 coordinates (as :meth:`vtsim.engine.model.VehicleModel.state_from_coordinates`).
 
-    ``q``, ``q_t`` (6 B,): position offsets and rotation vectors, velocities and body-frame angular velocities.
-    Returns ``(position, rotation, velocity, omega)``; the rotation by Rodrigues' formula with the Taylor limits
-    of :func:`vtsim.engine.wheel_rail.rotation_from_rotation_vector`.
+    ``q``, ``q_t`` (6 B,): position offsets and rotation coordinates, velocities and rotation velocities;
+    ``rot_kind`` (B,) the kind of each body's rotation coordinates (:data:`ROT_VECTOR`: rotation vector and
+    body-frame angular velocity; :data:`ROT_XYZ`: Tait-Bryan angles and their rates). Returns ``(position,
+    rotation, velocity, omega)``, omega global; a rotation vector by Rodrigues' formula with the Taylor limits of
+    :func:`vtsim.engine.wheel_rail.rotation_from_rotation_vector`.
     """
     nb = reference_positions.shape[0]
     position = np.empty((nb, 3))
@@ -635,42 +667,63 @@ def state_kernel(q, q_t, reference_positions):
     velocity = np.empty((nb, 3))
     omega = np.empty((nb, 3))
     k = np.empty((3, 3))
+    G = np.empty((3, 3))
+    R = np.empty((3, 3))
     for b in range(nb):
         o = 6 * b
         for i in range(3):
             position[b, i] = reference_positions[b, i] + q[o + i]
             velocity[b, i] = q_t[o + i]
         x, y, z = q[o + 3], q[o + 4], q[o + 5]
-        angle = math.sqrt(x * x + y * y + z * z)
-        if angle < 1e-8:
-            sa = 1.0 - angle ** 2 / 6.0
-            ca = 0.5 - angle ** 2 / 24.0
+        if rot_kind[b] == ROT_XYZ:
+            _xyz_rotation(x, y, z, R)
+            _xyz_local_g(y, z, G)
+            for i in range(3):
+                for j in range(3):
+                    rotation[b, i, j] = R[i, j]
+            w0 = G[0, 0] * q_t[o + 3] + G[0, 1] * q_t[o + 4] + G[0, 2] * q_t[o + 5]
+            w1 = G[1, 0] * q_t[o + 3] + G[1, 1] * q_t[o + 4] + G[1, 2] * q_t[o + 5]
+            w2 = G[2, 0] * q_t[o + 3] + G[2, 1] * q_t[o + 4] + G[2, 2] * q_t[o + 5]
         else:
-            sa = math.sin(angle) / angle
-            ca = (1.0 - math.cos(angle)) / angle ** 2
-        k[0, 0], k[0, 1], k[0, 2] = 0.0, -z, y
-        k[1, 0], k[1, 1], k[1, 2] = z, 0.0, -x
-        k[2, 0], k[2, 1], k[2, 2] = -y, x, 0.0
-        for i in range(3):
-            for j in range(3):
-                kk = k[i, 0] * k[0, j] + k[i, 1] * k[1, j] + k[i, 2] * k[2, j]
-                rotation[b, i, j] = (1.0 if i == j else 0.0) + sa * k[i, j] + ca * kk
-        w0, w1, w2 = q_t[o + 3], q_t[o + 4], q_t[o + 5]
+            angle = math.sqrt(x * x + y * y + z * z)
+            if angle < 1e-8:
+                sa = 1.0 - angle ** 2 / 6.0
+                ca = 0.5 - angle ** 2 / 24.0
+            else:
+                sa = math.sin(angle) / angle
+                ca = (1.0 - math.cos(angle)) / angle ** 2
+            k[0, 0], k[0, 1], k[0, 2] = 0.0, -z, y
+            k[1, 0], k[1, 1], k[1, 2] = z, 0.0, -x
+            k[2, 0], k[2, 1], k[2, 2] = -y, x, 0.0
+            for i in range(3):
+                for j in range(3):
+                    kk = k[i, 0] * k[0, j] + k[i, 1] * k[1, j] + k[i, 2] * k[2, j]
+                    rotation[b, i, j] = (1.0 if i == j else 0.0) + sa * k[i, j] + ca * kk
+            w0, w1, w2 = q_t[o + 3], q_t[o + 4], q_t[o + 5]
         for i in range(3):
             omega[b, i] = rotation[b, i, 0] * w0 + rotation[b, i, 1] * w1 + rotation[b, i, 2] * w2
     return position, rotation, velocity, omega
 
 
 @kernel
-def generalized_forces_kernel(force, moment, rotation):
-    """Exudyn's generalised forces: global force and body-frame torque ``R^T M`` per body, flat (6 B,)."""
+def generalized_forces_kernel(force, moment, rotation, q, rot_kind):
+    """Exudyn's generalised forces, flat (6 B,): the global force, and per body the body-frame torque ``R^T M``
+    (rotation vector) or its projection on the Tait-Bryan angles ``G^T R^T M`` (see :func:`state_kernel`)."""
     nb = force.shape[0]
     out = np.empty(6 * nb)
+    G = np.empty((3, 3))
+    t = np.empty(3)
     for b in range(nb):
         for i in range(3):
             out[6 * b + i] = force[b, i]
-            out[6 * b + 3 + i] = (rotation[b, 0, i] * moment[b, 0] + rotation[b, 1, i] * moment[b, 1]
-                                  + rotation[b, 2, i] * moment[b, 2])
+            t[i] = rotation[b, 0, i] * moment[b, 0] + rotation[b, 1, i] * moment[b, 1] + rotation[b, 2, i] * moment[b, 2]
+        if rot_kind[b] == ROT_XYZ:
+            _xyz_local_g(q[6 * b + 4], q[6 * b + 5], G)
+            for i in range(3):
+                out[6 * b + 3 + i] = G[0, i] * t[0] + G[1, i] * t[1] + G[2, i] * t[2]
+        else:
+            for i in range(3):
+                out[6 * b + 3 + i] = t[i]
     return out
 
 
@@ -731,6 +784,16 @@ def _right_jacobian(x, y, z, J):
     J[1, 2] += c1 * x
     J[2, 0] += c1 * y
     J[2, 1] -= c1 * x
+
+
+@kernel
+def increment_map(kind, x, y, z, J):
+    """The body-frame rotation increment of a change ``d`` of a body's rotation coordinates, ``J d``, into ``J``
+    (3, 3): the right Jacobian of a rotation vector, or ``G`` of Tait-Bryan angles (:func:`_xyz_local_g`)."""
+    if kind == ROT_XYZ:
+        _xyz_local_g(y, z, J)
+    else:
+        _right_jacobian(x, y, z, J)
 
 
 @kernel

@@ -31,7 +31,8 @@ from exudyn.utilities import RigidBodyInertia
 import exudyn.itemInterface as eii
 
 from vtsim.engine.recorder import all_finite
-from vtsim.engine.wheel_rail import WheelRailElement, rotation_from_rotation_vector
+from vtsim.engine import fast_element
+from vtsim.engine.wheel_rail import WheelRailElement, rotation_from_rotation_vector, xyz_local_g, xyz_rotation
 from vtsim.params.schemas_scenario import DEFAULT_NEWTON_TOLERANCE
 from vtsim.vehicle.statics import GRAVITY
 
@@ -113,6 +114,12 @@ SOLVER_TYPES = {
 }
 IMPLICIT_METHODS = ("generalized_alpha", "trapezoidal_index2")
 
+#: Above this many body coordinates the implicit solvers use Exudyn's sparse linear solver (and always with a
+#: flexible track). Measured with the same evaluations and Jacobians: the tram (35 bodies, 210 coordinates), first
+#: 2.5 s, 7.3 s of wall time sparse against 12.1 s dense; the metro car (7 bodies, 42), first 4 s, 5.4 s sparse
+#: against 3.9 s dense.
+SPARSE_SOLVER_COORDINATES = 120
+
 
 def exudyn_solver_type(method: str):
     """The ``exudyn.DynamicSolverType`` run for a :attr:`SolverSettings.method`."""
@@ -192,12 +199,31 @@ class VehicleModel:
         mbs = self.mbs
         self.nodes = []
         self.objects = []
+        # The bodies that spin about their axle need a rotation parameterisation without a singularity at any
+        # angle: Exudyn's Lie-group rotation vector. The others turn by far less than a quarter turn about their
+        # lateral axis and take Tait-Bryan angles x-y-z, whose rates and increments Exudyn's implicit solvers add
+        # up plainly. The Lie-group update composes rotation vectors by a formula that takes the angle from the
+        # cosine of its half (Exudyn 1.13), which rounds a rotation below about 2e-8 rad to zero and resolves one
+        # of 1e-6 rad only to about 2e-10 rad: a carbody, bogie or axle bridge, nearly unrotated on straight
+        # track, then moved in steps, and Newton's iteration stalled on them (the tram's axle bridges stayed at
+        # exactly zero roll while rolling at 4e-5 rad/s; the iteration contracted by 0.73 whatever the Jacobian).
+        self.rotation_kinds = np.array([fast_element.ROT_VECTOR if b.kind in SPINNING_KINDS else fast_element.ROT_XYZ
+                                        for b in topology.bodies], dtype=np.int64)
+        wheel_bodies = np.unique(np.asarray(element.wheels.body, dtype=int))
+        if np.any(self.rotation_kinds[wheel_bodies] != fast_element.ROT_VECTOR):
+            # the wheel-rail Jacobian maps rotation-vector coordinates (fast_element.jacobian_kernel)
+            raise ValueError("wheels must sit on spinning bodies (kinds " + ", ".join(SPINNING_KINDS) + "); got "
+                             + ", ".join(topology.bodies[i].name for i in wheel_bodies
+                                         if self.rotation_kinds[i] != fast_element.ROT_VECTOR))
+        if nonlinear is not None:
+            nonlinear.rotation_kinds = self.rotation_kinds
         for i, b in enumerate(topology.bodies):
             inertia = RigidBodyInertia(mass=b.mass, inertiaTensor=np.diag(b.inertia))
+            node_type = exu.NodeType.RotationRotationVector if b.kind in SPINNING_KINDS else exu.NodeType.RotationRxyz
             d = mbs.CreateRigidBody(inertia=inertia, referencePosition=list(self.reference_positions[i]),
                                     initialVelocity=list(initial_velocity[i]),
                                     initialAngularVelocity=list(initial_omega[i]),
-                                    gravity=[0.0, 0.0, -GRAVITY], nodeType=exu.NodeType.RotationRotationVector,
+                                    gravity=[0.0, 0.0, -GRAVITY], nodeType=node_type,
                                     returnDict=True, show=False)
             self.nodes.append(d["nodeNumber"])
             self.objects.append(d["bodyNumber"])
@@ -281,8 +307,6 @@ class VehicleModel:
         # these two small steps cost more than the whole compiled element evaluation.
         self._fast = None
         if getattr(element, "fast", None) is not None:
-            from vtsim.engine import fast_element
-
             self._fast = fast_element
 
     # ------------------------------------------------------------------------------------------------ drives
@@ -373,13 +397,22 @@ class VehicleModel:
 
     # ------------------------------------------------------------------------------------------------ state
     def state_from_coordinates(self, q, q_t):
-        """Body positions, rotations, velocities and global angular velocities from Exudyn's ODE2 coordinates."""
+        """Body positions, rotations, velocities and global angular velocities from Exudyn's ODE2 coordinates.
+
+        A spinning body's node holds its rotation vector and body-frame angular velocity; another body's its
+        Tait-Bryan angles x-y-z and their rates (:data:`vtsim.engine.fast_element.ROT_XYZ`).
+        """
         q = np.asarray(q).reshape(self.n_bodies, 6)
         q_t = np.asarray(q_t).reshape(self.n_bodies, 6)
         position = self.reference_positions + q[:, :3]
         rotation = rotation_from_rotation_vector(q[:, 3:])
+        body_omega = q_t[:, 3:].copy()   # body-frame angular velocity
+        xyz = self.rotation_kinds == fast_element.ROT_XYZ
+        if np.any(xyz):
+            rotation[xyz] = xyz_rotation(q[xyz, 3:])
+            body_omega[xyz] = np.einsum("bij,bj->bi", xyz_local_g(q[xyz, 3:]), q_t[xyz, 3:])
         velocity = q_t[:, :3]
-        omega = np.einsum("bij,bj->bi", rotation, q_t[:, 3:])  # node velocity holds the body-frame omega
+        omega = np.einsum("bij,bj->bi", rotation, body_omega)
         return position, rotation, velocity, omega
 
     def generalized_forces(self, t, q, q_t, distributions=False):
@@ -400,18 +433,23 @@ class VehicleModel:
             if self.rotors is not None:
                 self._rotor_state = (q_all[nv + nt:], qt_all[nv + nt:])
             q, q_t = q_all[:nv], qt_all[:nv]
+        q = np.asarray(q, dtype=float)
         if fast is not None:
             position, rotation, velocity, omega = fast.state_kernel(
-                np.asarray(q, dtype=float), np.asarray(q_t, dtype=float), self.reference_positions)
+                q, np.asarray(q_t, dtype=float), self.reference_positions, self.rotation_kinds)
         else:
             position, rotation, velocity, omega = self.state_from_coordinates(q, q_t)
         force, moment = self._body_loads(t, position, rotation, velocity, omega, distributions)
         if fast is not None:
-            out = fast.generalized_forces_kernel(force, moment, rotation)
+            out = fast.generalized_forces_kernel(force, moment, rotation, q, self.rotation_kinds)
         else:
             out = np.empty((self.n_bodies, 6))
             out[:, :3] = force
             out[:, 3:] = np.einsum("bji,bj->bi", rotation, moment)  # R^T M: torque in body coordinates
+            xyz = self.rotation_kinds == fast_element.ROT_XYZ
+            if np.any(xyz):  # onto the Tait-Bryan angles: G^T R^T M
+                g = xyz_local_g(q.reshape(self.n_bodies, 6)[xyz, 3:])
+                out[xyz, 3:] = np.einsum("bji,bj->bi", g, out[xyz, 3:])
             out = out.ravel()
         if self.track is not None:
             out = np.concatenate([out, self.track.rail_loads(self.element.last)])
@@ -553,15 +591,14 @@ class VehicleModel:
         add their tangent stiffness and damping (:meth:`vtsim.engine.nonlinear.NonlinearConnections.jacobian`); the
         speed-holding drive is left out of it (soft against the contact).
         """
-        from vtsim.engine import fast_element
-
         q = np.array(q, dtype=float)  # a copy: the track keeps its part
         q_t = np.array(q_t, dtype=float)
         nv, nt = 6 * self.n_bodies, self._n_track
         if self.track is not None:
             self.track.set_state(q[nv:nv + nt], q_t[nv:nv + nt])
         q, q_t = q[:nv], q_t[:nv]
-        position, rotation, velocity, omega = fast_element.state_kernel(q, q_t, self.reference_positions)
+        position, rotation, velocity, omega = fast_element.state_kernel(q, q_t, self.reference_positions,
+                                                                         self.rotation_kinds)
         el = self.element
         el.evaluate(position, rotation, velocity, omega, t)
         self._evaluated = None
@@ -573,7 +610,8 @@ class VehicleModel:
             self.nonlinear.jacobian(position, rotation, velocity, omega, q, f_q, f_v, jac)
         extra = None
         if self.rotors is not None:
-            extra = self.rotors.jacobian_triplets(q, float(f_q), float(f_v), fast_element._right_jacobian)
+            extra = self.rotors.jacobian_triplets(q, float(f_q), float(f_v), fast_element.increment_map,
+                                                  self.rotation_kinds)
         if self.track is not None:
             return self._track_jacobian(jac, position, rotation, velocity, omega, q, f_q, f_v, extra)
         if extra is not None:
@@ -776,7 +814,7 @@ class VehicleModel:
         self.solver_used = {}
 
         track = self.track
-        if track is not None:
+        if track is not None or 6 * self.n_bodies > SPARSE_SOLVER_COORDINATES:
             sim.linearSolver.solverType = exu.LinearSolverType.EigenSparse
 
         traction = self.loads.traction

@@ -28,7 +28,7 @@ from __future__ import annotations
 import numpy as np
 
 from vtsim._jit import kernel
-from vtsim.engine.fast_element import _right_jacobian
+from vtsim.engine.fast_element import ROT_VECTOR, ROT_XYZ, increment_map
 
 BLOW_OFF_RESIDUAL_SLOPE = 0.05
 
@@ -56,6 +56,8 @@ class NonlinearConnections:
         conns = [topology.connections[n] for n in self.items]
         m = len(conns)
         self.count = m
+        #: kind of each body's rotation coordinates (``ROT_VECTOR`` or ``ROT_XYZ``); the model sets it from its nodes
+        self.rotation_kinds = np.full(len(topology.bodies), ROT_VECTOR, dtype=np.int64)
         origin = np.asarray(origin, dtype=float)
         self.b0 = np.array([index[c.body0] if c.body0 is not None else -1 for c in conns], dtype=int)
         self.b1 = np.array([index[c.body1] for c in conns], dtype=int)
@@ -170,21 +172,23 @@ class NonlinearConnections:
         """Add the parts' tangent stiffness and damping to the left-hand-side Jacobian ``jac`` of the solver.
 
         ``jac`` (6 B, 6 B) receives ``-(f_q dQ/dq + f_v dQ/dq_t)`` of the parts' generalised forces ``Q`` in
-        Exudyn's coordinates: per body the global position offset and the rotation vector (velocities: global
-        velocity and body-frame angular velocity; forces: global force and body-frame torque). Each part acts along
+        Exudyn's coordinates: per body the global position offset and its rotation coordinates (a spinning body's
+        rotation vector, with the body-frame angular velocity and torque; another body's Tait-Bryan angles, with
+        their rates and the torque mapped onto them). Each part acts along
         its component direction ``e`` (body0 axes) between the attachment points, whose motion is ``A_b = [I,
         -[a_b]x R_b]`` of the body coordinates (``a_b`` the global arm): the block is ``k g g^T`` with ``g = [A_1^T
         e; -A_0^T e]`` and ``k`` the slope of the part's law (stiffness for bump stops and characteristics, damping
-        for blow-offs and damper tables), the rotation-vector columns mapped by the right Jacobian of the rotation
-        vector. The turning of ``e`` with body0 and of the arms under the force (terms of the order of the force
-        times the arm, small against the stiffness times the arm squared) are left out.
+        for blow-offs and damper tables), the rotation columns mapped onto the rotation coordinates (the right
+        Jacobian of a rotation vector, ``G`` of the angles, which also maps the angles' rows and rates). The
+        turning of ``e`` with body0 and of the arms under the force (terms of the order of the force times the arm,
+        small against the stiffness times the arm squared) are left out.
 
         Parameters
         ----------
         position, rotation, velocity, omega : ndarray
             The body state as in :meth:`evaluate` (m, -, m/s, rad/s; angular velocity global).
         q : ndarray, shape (6 B,)
-            Exudyn's ODE2 coordinates (m, rad) for the rotation vectors.
+            Exudyn's ODE2 coordinates (m, rad) for the rotation coordinates.
         f_q, f_v : float
             Factors of the coordinate and velocity derivatives (Exudyn's ``jacobianUserFunction``).
         jac : ndarray, shape (6 B, 6 B)
@@ -194,7 +198,7 @@ class NonlinearConnections:
             return jac
         rot0, kin = self._work
         return nonlinear_jacobian_kernel(_f64(position), _f64(rotation), _f64(velocity), _f64(omega), _f64(q),
-                                         float(f_q), float(f_v), self._conn_i, self._conn_f, self._part_i,
+                                         self.rotation_kinds, float(f_q), float(f_v), self._conn_i, self._conn_f, self._part_i,
                                          self._part_f, self._tab_x, self._tab_y, rot0, kin, jac)
 
     def part_forces(self, u, v):
@@ -348,13 +352,15 @@ def nonlinear_kernel(position, rotation, velocity, omega, conn_i, conn_f, part_i
 
 
 @kernel
-def nonlinear_jacobian_kernel(position, rotation, velocity, omega, q, f_q, f_v, conn_i, conn_f, part_i, part_f,
-                              tx, ty, rot0, kin, jac):
+def nonlinear_jacobian_kernel(position, rotation, velocity, omega, q, rot_kind, f_q, f_v, conn_i, conn_f, part_i,
+                              part_f, tx, ty, rot0, kin, jac):
     """Add ``-(f_q dQ/dq + f_v dQ/dq_t)`` of the nonlinear parts into ``jac`` (6 B, 6 B) and return it (see
-    :meth:`NonlinearConnections.jacobian`; arguments as in :func:`nonlinear_kernel`, ``q`` the ODE2 coordinates)."""
+    :meth:`NonlinearConnections.jacobian`; arguments as in :func:`nonlinear_kernel`, ``q`` the ODE2 coordinates,
+    ``rot_kind`` the kind of each body's rotation coordinates, ``ROT_VECTOR`` or ``ROT_XYZ`` of
+    :mod:`vtsim.engine.fast_element`)."""
     _connection_states(position, rotation, velocity, omega, conn_i, conn_f, rot0, kin)
-    g = np.zeros((2, 6))    # g of body1 and body0 (the latter with its minus sign)
-    gq = np.zeros((2, 6))   # the same with the rotation entries mapped to rotation-vector coordinates
+    g = np.zeros((2, 6))    # g of body1 and body0 (the latter with its minus sign): rows, velocity columns
+    gq = np.zeros((2, 6))   # the same with the rotation entries mapped to the rotation coordinates
     body = np.empty(2, dtype=np.int64)
     Jr = np.empty((3, 3))
     for p in range(part_i.shape[0]):
@@ -382,10 +388,14 @@ def nonlinear_jacobian_kernel(position, rotation, velocity, omega, q, f_q, f_v, 
             for a in range(3):
                 g[s, 3 + a] = sign * (rotation[b, 0, a] * cx + rotation[b, 1, a] * cy + rotation[b, 2, a] * cz)
             o = 6 * b
-            _right_jacobian(q[o + 3], q[o + 4], q[o + 5], Jr)
+            increment_map(rot_kind[b], q[o + 3], q[o + 4], q[o + 5], Jr)
             for a in range(3):
                 gq[s, a] = g[s, a]
                 gq[s, 3 + a] = Jr[0, a] * g[s, 3] + Jr[1, a] * g[s, 4] + Jr[2, a] * g[s, 5]
+            if rot_kind[b] == ROT_XYZ:
+                # the angles' rates and generalised forces go through the same G as their increments
+                for a in range(3):
+                    g[s, 3 + a] = gq[s, 3 + a]
         cols = gq if kind < BLOW_OFF else g
         for s in range(nbody):
             o_r = 6 * body[s]

@@ -131,8 +131,8 @@ def all_finite(a, b):
 
 
 @kernel
-def record_kernel(i, out, lay, q, q_t0, reference_positions, s_body, first, trk, trk_p, side, q_static, tbuf,
-                  cbuf, wbuf, bbuf, ever):
+def record_kernel(i, out, lay, q, q_t0, reference_positions, rot_kind, s_body, first, trk, trk_p, side, q_static,
+                  tbuf, cbuf, wbuf, bbuf, ever):
     """Write sample ``i`` of one element evaluation into the buffers.
 
     Parameters
@@ -143,8 +143,9 @@ def record_kernel(i, out, lay, q, q_t0, reference_positions, s_body, first, trk,
         Flat output of :func:`vtsim.engine.fast_element.element_kernel`; ``lay`` its offsets
         ``[o_wh, o_rot, o_sc, o_vec, n_wheels, n_slots]``.
     q : ndarray (6 B,)
-        Body coordinates (position offsets from ``reference_positions`` (B, 3), m, and rotation vectors);
-        ``q_t0`` zeros of the same size.
+        Body coordinates (position offsets from ``reference_positions`` (B, 3), m, and rotation coordinates of
+        the kinds ``rot_kind`` (B,), see :func:`vtsim.engine.fast_element.state_kernel`); ``q_t0`` zeros of the
+        same size.
     s_body : ndarray (B,), m
         Track position of the bodies at the last sample (updated); ``first``: no last sample yet.
     trk, trk_p : ndarray
@@ -220,7 +221,7 @@ def record_kernel(i, out, lay, q, q_t0, reference_positions, s_body, first, trk,
 
     # bodies: the track frame at their projection on the tabulated centre line (two Newton steps from the last
     # sample's s: the bodies move a few centimetres between samples, so the second step is exact to round-off)
-    position, rotation, _, _ = state_kernel(q, q_t0, reference_positions)
+    position, rotation, _, _ = state_kernel(q, q_t0, reference_positions, rot_kind)
     nb = position.shape[0]
     if first:
         for b in range(nb):
@@ -520,7 +521,7 @@ class Recorder:
         self.last_time = t
         self.time[i] = t
         record_kernel(i, out, self._lay, np.ascontiguousarray(q, dtype=float), self._q_t0,
-                      model.reference_positions, self._s_body, i == 0, fast.trk, fast.trk_p, self._side,
+                      model.reference_positions, model.rotation_kinds, self._s_body, i == 0, fast.trk, fast.trk_p, self._side,
                       self.q_static, self._tbuf, self._cbuf, self._wbuf, self._bbuf, self._ever)
         s_mean = self._tbuf[i, 0]
         if self._s_start is None:
