@@ -87,6 +87,20 @@ def test_tram_rolls_steadily_on_straight_smooth_track():
     assert np.allclose(q[:, 0::2], q[:, 1::2], rtol=1e-4)      # left and right alike
 
 
+def test_tram_newton_iteration_converges_over_track_irregularity():
+    # The implicit solver's Newton iteration on the tram as shipped (fast preset, Newton tolerance 1e-3, low-level
+    # irregularity) in its first second on tangent track: with Lie-group rotation vectors on every body, Exudyn
+    # rounded the small rotations of the nearly unrotated carbodies, bogies and axle bridges (below about 2e-8 rad
+    # to zero), and the iteration stalled on them: 9.3 evaluations a step and 5 600 Jacobians in the second. With
+    # Tait-Bryan angles on the non-spinning bodies: 3.5 and 50 (counts, not times: deterministic).
+    scenario = load_scenario("tram_curve_R50")
+    results = simulate(scenario, duration=1.0)
+    assert results.status == "completed", results.metadata["failure"]
+    steps = 1.0 / results.metadata["solver_used"]["step"]
+    assert results.metadata["force_evaluations"] < 5.0 * steps
+    assert results.metadata["jacobian_evaluations"] < 200
+
+
 def test_results_file_is_self_describing_and_readable_without_vtsim(metro_short, tmp_path):
     import h5py
 
