@@ -8,7 +8,27 @@ import numpy as np
 from exudyn.utilities import InertiaCuboid
 
 from vtsim.engine import fast_element as fe
-from vtsim.engine.wheel_rail import rotation_from_rotation_vector, xyz_local_g, xyz_rotation
+from vtsim.engine.wheel_rail import rotation_from_rotation_vector
+
+
+def _rx(a):
+    c, s = np.cos(a), np.sin(a)
+    return np.array([[1.0, 0.0, 0.0], [0.0, c, -s], [0.0, s, c]])
+
+
+def _ry(a):
+    c, s = np.cos(a), np.sin(a)
+    return np.array([[c, 0.0, s], [0.0, 1.0, 0.0], [-s, 0.0, c]])
+
+
+def _rz(a):
+    c, s = np.cos(a), np.sin(a)
+    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+
+
+def _xyz(psi):
+    # Tait-Bryan x-y-z written out: R = Rx(psi0) Ry(psi1) Rz(psi2)
+    return _rx(psi[0]) @ _ry(psi[1]) @ _rz(psi[2])
 
 
 def _exudyn_node_state(node_type, rot, rot_t):
@@ -46,8 +66,8 @@ def test_state_kernel_reads_both_kinds_of_rotation_coordinates():
         assert np.allclose(rotation[b], r, atol=1e-13)
         assert np.allclose(omega[b], w, atol=1e-12)
         assert np.allclose(velocity[b], q_t[6 * b:6 * b + 3])
-    xyz = kinds == fe.ROT_XYZ   # the numpy versions agree with the kernels
-    assert np.allclose(xyz_rotation(q.reshape(4, 6)[xyz, 3:]), rotation[xyz], atol=1e-15)
+    for b in np.flatnonzero(kinds == fe.ROT_XYZ):   # and the angles' matrix written out
+        assert np.allclose(_xyz(q[6 * b + 3:6 * b + 6]), rotation[b], atol=1e-15)
 
 
 def test_generalised_forces_do_the_virtual_work_of_the_moments():
@@ -72,16 +92,20 @@ def test_generalised_forces_do_the_virtual_work_of_the_moments():
 
 
 def test_increment_map_is_the_local_rate_map_of_the_angles():
-    # omega_local = G psi_t, and the same G maps a change of the angles onto the body-frame rotation increment
-    psi = np.array([[0.2, -0.4, 1.3]])
+    # omega_local = G psi_t (the body-frame angular velocity of the rates, R^T times the global one of the
+    # rotations written out: e_x psi0_t + Rx e_y psi1_t + Rx Ry e_z psi2_t), and the same G maps a change of the
+    # angles onto the body-frame rotation increment
+    psi = np.array([0.2, -0.4, 1.3])
     g = np.empty((3, 3))
-    fe.increment_map(fe.ROT_XYZ, *psi[0], g)
-    assert np.allclose(g, xyz_local_g(psi)[0])
+    fe.increment_map(fe.ROT_XYZ, *psi, g)
+    r = _xyz(psi)
+    g_global = np.column_stack([[1.0, 0.0, 0.0], _rx(psi[0]) @ [0.0, 1.0, 0.0],
+                                _rx(psi[0]) @ _ry(psi[1]) @ [0.0, 0.0, 1.0]])
+    assert np.allclose(g, r.T @ g_global, atol=1e-15)
     dq = 1e-7
-    r = xyz_rotation(psi)[0]
     for k in range(3):
         p1, p0 = psi.copy(), psi.copy()
-        p1[0, k] += dq
-        p0[0, k] -= dq
-        d = r.T @ (xyz_rotation(p1)[0] - xyz_rotation(p0)[0]) / (2 * dq)   # [dtheta_local]x
+        p1[k] += dq
+        p0[k] -= dq
+        d = r.T @ (_xyz(p1) - _xyz(p0)) / (2 * dq)   # [dtheta_local]x
         assert np.allclose([d[2, 1], d[0, 2], d[1, 0]], g[:, k], atol=1e-8)

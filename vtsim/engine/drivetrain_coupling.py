@@ -24,6 +24,8 @@ import math
 
 import numpy as np
 
+from vtsim.engine.fast_element import ROT_XYZ
+
 #: Index of the spin (body y) coordinate within a rigid body's six ODE2 coordinates and of its rotation part.
 _SPIN, _ROT = 4, 3
 
@@ -128,8 +130,6 @@ class RotorCoupling:
         ``ROT_XYZ``) take its row and its rate through the same map (their rates give the body-frame angular
         velocity, their generalised force the torque mapped onto them). The gear loss's dependence on the sign of
         the power flow is left out."""
-        from vtsim.engine.fast_element import ROT_XYZ
-
         rows, cols, vals = [], [], []
         q = np.asarray(q, dtype=float).reshape(-1)
         jr = np.empty((3, 3))

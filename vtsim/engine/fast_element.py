@@ -626,6 +626,24 @@ def element_kernel(position, rotation, velocity, omega, s_guess, irr, has_irr, c
 #: Tait-Bryan angles x-y-z (velocities: the angle rates; forces: the torque mapped onto the angles) for the others.
 ROT_VECTOR, ROT_XYZ = 0, 1
 
+#: Kinds of the bodies that spin about their axle (``vtsim.vehicle`` topology): they carry rotation vectors.
+SPINNING_KINDS = ("wheelset", "wheel")
+
+
+def rotation_kinds(bodies) -> np.ndarray:
+    """The kind of each body's rotation coordinates (:data:`ROT_VECTOR` for a spinning body, else
+    :data:`ROT_XYZ`), int64 (B,), for ``bodies`` of a vehicle topology."""
+    return np.array([ROT_VECTOR if b.kind in SPINNING_KINDS else ROT_XYZ for b in bodies], dtype=np.int64)
+
+#: Kinds of the bodies that spin about their axle (``vtsim.vehicle`` topology): they carry rotation vectors.
+SPINNING_KINDS = ("wheelset", "wheel")
+
+
+def rotation_kinds(bodies) -> np.ndarray:
+    """The kind of each body's rotation coordinates (:data:`ROT_VECTOR` for a spinning body, else
+    :data:`ROT_XYZ`), int64 (B,), for ``bodies`` of a vehicle topology."""
+    return np.array([ROT_VECTOR if b.kind in SPINNING_KINDS else ROT_XYZ for b in bodies], dtype=np.int64)
+
 
 @kernel
 def _xyz_rotation(a, b, c, R):

@@ -32,12 +32,12 @@ import exudyn.itemInterface as eii
 
 from vtsim.engine.recorder import all_finite
 from vtsim.engine import fast_element
-from vtsim.engine.wheel_rail import WheelRailElement, rotation_from_rotation_vector, xyz_local_g, xyz_rotation
+from vtsim.engine.wheel_rail import WheelRailElement
 from vtsim.params.schemas_scenario import DEFAULT_NEWTON_TOLERANCE
 from vtsim.vehicle.statics import GRAVITY
 
 #: Bodies that spin about their own y axis (their suspension attachments are put on that axis).
-SPINNING_KINDS = ("wheelset", "wheel")
+SPINNING_KINDS = fast_element.SPINNING_KINDS
 
 
 @dataclass
@@ -207,16 +207,13 @@ class VehicleModel:
         # of 1e-6 rad only to about 2e-10 rad: a carbody, bogie or axle bridge, nearly unrotated on straight
         # track, then moved in steps, and Newton's iteration stalled on them (the tram's axle bridges stayed at
         # exactly zero roll while rolling at 4e-5 rad/s; the iteration contracted by 0.73 whatever the Jacobian).
-        self.rotation_kinds = np.array([fast_element.ROT_VECTOR if b.kind in SPINNING_KINDS else fast_element.ROT_XYZ
-                                        for b in topology.bodies], dtype=np.int64)
+        self.rotation_kinds = fast_element.rotation_kinds(topology.bodies)
         wheel_bodies = np.unique(np.asarray(element.wheels.body, dtype=int))
         if np.any(self.rotation_kinds[wheel_bodies] != fast_element.ROT_VECTOR):
             # the wheel-rail Jacobian maps rotation-vector coordinates (fast_element.jacobian_kernel)
             raise ValueError("wheels must sit on spinning bodies (kinds " + ", ".join(SPINNING_KINDS) + "); got "
                              + ", ".join(topology.bodies[i].name for i in wheel_bodies
                                          if self.rotation_kinds[i] != fast_element.ROT_VECTOR))
-        if nonlinear is not None:
-            nonlinear.rotation_kinds = self.rotation_kinds
         for i, b in enumerate(topology.bodies):
             inertia = RigidBodyInertia(mass=b.mass, inertiaTensor=np.diag(b.inertia))
             node_type = exu.NodeType.RotationRotationVector if b.kind in SPINNING_KINDS else exu.NodeType.RotationRxyz
@@ -303,11 +300,6 @@ class VehicleModel:
         self.element_time = 0.0
         self.interrupted = False
         self.solver_used = {}
-        # With the compiled element, the state and the generalised forces are compiled too: the numpy versions of
-        # these two small steps cost more than the whole compiled element evaluation.
-        self._fast = None
-        if getattr(element, "fast", None) is not None:
-            self._fast = fast_element
 
     # ------------------------------------------------------------------------------------------------ drives
     def _add_rotors(self, control, initial_omega):
@@ -400,57 +392,29 @@ class VehicleModel:
         """Body positions, rotations, velocities and global angular velocities from Exudyn's ODE2 coordinates.
 
         A spinning body's node holds its rotation vector and body-frame angular velocity; another body's its
-        Tait-Bryan angles x-y-z and their rates (:data:`vtsim.engine.fast_element.ROT_XYZ`).
+        Tait-Bryan angles x-y-z and their rates (:func:`vtsim.engine.fast_element.state_kernel`).
         """
-        q = np.asarray(q).reshape(self.n_bodies, 6)
-        q_t = np.asarray(q_t).reshape(self.n_bodies, 6)
-        position = self.reference_positions + q[:, :3]
-        rotation = rotation_from_rotation_vector(q[:, 3:])
-        body_omega = q_t[:, 3:].copy()   # body-frame angular velocity
-        xyz = self.rotation_kinds == fast_element.ROT_XYZ
-        if np.any(xyz):
-            rotation[xyz] = xyz_rotation(q[xyz, 3:])
-            body_omega[xyz] = np.einsum("bij,bj->bi", xyz_local_g(q[xyz, 3:]), q_t[xyz, 3:])
-        velocity = q_t[:, :3]
-        omega = np.einsum("bij,bj->bi", rotation, body_omega)
-        return position, rotation, velocity, omega
+        return fast_element.state_kernel(np.ascontiguousarray(q, dtype=float), np.ascontiguousarray(q_t, dtype=float),
+                                         self.reference_positions, self.rotation_kinds)
 
     def generalized_forces(self, t, q, q_t, distributions=False):
-        """Generalised forces of the GenericODE2 object: global force and body-frame torque per node.
-
-        With the compiled element (and no patch distributions asked for) the body states and the output are
-        computed by its compiled kernels, with the same arithmetic as the numpy versions here.
-        """
-        fast = self._fast if not distributions else None
+        """Generalised forces of the GenericODE2 object: global force and, per node, the body-frame torque
+        (rotation vector) or its projection on the Tait-Bryan angles (compiled kernels of
+        :mod:`vtsim.engine.fast_element`)."""
         # the state of this evaluation: a sample at the same state reads the element's results instead of
         # evaluating again (an implicit step ends with an evaluation at its converged state)
         self._evaluated = (t, np.array(q, dtype=float), np.array(q_t, dtype=float))
         nv, nt = 6 * self.n_bodies, self._n_track
-        if self.track is not None or self.rotors is not None:
-            q_all, qt_all = self._evaluated[1], self._evaluated[2]
-            if self.track is not None:
-                self.track.set_state(q_all[nv:nv + nt], qt_all[nv:nv + nt])
-            if self.rotors is not None:
-                self._rotor_state = (q_all[nv + nt:], qt_all[nv + nt:])
-            q, q_t = q_all[:nv], qt_all[:nv]
-        q = np.asarray(q, dtype=float)
-        if fast is not None:
-            position, rotation, velocity, omega = fast.state_kernel(
-                q, np.asarray(q_t, dtype=float), self.reference_positions, self.rotation_kinds)
-        else:
-            position, rotation, velocity, omega = self.state_from_coordinates(q, q_t)
+        q_all, qt_all = self._evaluated[1], self._evaluated[2]
+        if self.track is not None:
+            self.track.set_state(q_all[nv:nv + nt], qt_all[nv:nv + nt])
+        if self.rotors is not None:
+            self._rotor_state = (q_all[nv + nt:], qt_all[nv + nt:])
+        q, q_t = q_all[:nv], qt_all[:nv]
+        position, rotation, velocity, omega = fast_element.state_kernel(q, q_t, self.reference_positions,
+                                                                         self.rotation_kinds)
         force, moment = self._body_loads(t, position, rotation, velocity, omega, distributions)
-        if fast is not None:
-            out = fast.generalized_forces_kernel(force, moment, rotation, q, self.rotation_kinds)
-        else:
-            out = np.empty((self.n_bodies, 6))
-            out[:, :3] = force
-            out[:, 3:] = np.einsum("bji,bj->bi", rotation, moment)  # R^T M: torque in body coordinates
-            xyz = self.rotation_kinds == fast_element.ROT_XYZ
-            if np.any(xyz):  # onto the Tait-Bryan angles: G^T R^T M
-                g = xyz_local_g(q.reshape(self.n_bodies, 6)[xyz, 3:])
-                out[xyz, 3:] = np.einsum("bji,bj->bi", g, out[xyz, 3:])
-            out = out.ravel()
+        out = fast_element.generalized_forces_kernel(force, moment, rotation, q, self.rotation_kinds)
         if self.track is not None:
             out = np.concatenate([out, self.track.rail_loads(self.element.last)])
         if self.rotors is not None:
@@ -488,7 +452,7 @@ class VehicleModel:
         s_ref, tangent = self.track_reference()
         if loads.speed_reference is not None and loads.drive_bodies:
             v_ref = float(loads.speed_reference(t, s_ref))
-            self._fast.drive_kernel(force, velocity, self._drive_index, tangent,
+            fast_element.drive_kernel(force, velocity, self._drive_index, tangent,
                                     loads.drive_gain * loads.total_mass, v_ref)
         for body, reaction, torque in loads.torques:
             value = float(torque(t, s_ref))
@@ -570,7 +534,7 @@ class VehicleModel:
     def track_reference(self):
         """Mean track position (m) and unit tangent of the wheels at the element's last evaluation."""
         last = self.element.last
-        return self._fast.track_reference_kernel(last._out, last._layout[1], last._layout[2], last._fast.n_wheels)
+        return fast_element.track_reference_kernel(last._out, last._layout[1], last._layout[2], last._fast.n_wheels)
 
     def _step_traction(self, t):
         """Step the wheel-slip/slide controllers once at the end of an accepted step (their torque is held over

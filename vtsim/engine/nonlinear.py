@@ -28,7 +28,7 @@ from __future__ import annotations
 import numpy as np
 
 from vtsim._jit import kernel
-from vtsim.engine.fast_element import ROT_VECTOR, ROT_XYZ, increment_map
+from vtsim.engine.fast_element import ROT_XYZ, SPINNING_KINDS, increment_map, rotation_kinds
 
 BLOW_OFF_RESIDUAL_SLOPE = 0.05
 
@@ -56,8 +56,8 @@ class NonlinearConnections:
         conns = [topology.connections[n] for n in self.items]
         m = len(conns)
         self.count = m
-        #: kind of each body's rotation coordinates (``ROT_VECTOR`` or ``ROT_XYZ``); the model sets it from its nodes
-        self.rotation_kinds = np.full(len(topology.bodies), ROT_VECTOR, dtype=np.int64)
+        #: kind of each body's rotation coordinates, as the model's nodes have them
+        self.rotation_kinds = rotation_kinds(topology.bodies)
         origin = np.asarray(origin, dtype=float)
         self.b0 = np.array([index[c.body0] if c.body0 is not None else -1 for c in conns], dtype=int)
         self.b1 = np.array([index[c.body1] for c in conns], dtype=int)
@@ -65,7 +65,7 @@ class NonlinearConnections:
         ref = np.asarray(reference_positions, dtype=float)
         self.r1 = p - ref[self.b1]
         # On a spinning body the attachment sits on the spin axis (as in the Exudyn element of the linear part).
-        spinning = np.array([topology.bodies[i].kind in ("wheelset", "wheel") for i in self.b1], dtype=bool)
+        spinning = np.array([topology.bodies[i].kind in SPINNING_KINDS for i in self.b1], dtype=bool)
         self.r1[spinning, 0] = 0.0
         self.r1[spinning, 2] = 0.0
         self.r0 = np.where(self.b0[:, None] >= 0, p - ref[np.maximum(self.b0, 0)], p)

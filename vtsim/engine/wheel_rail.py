@@ -96,38 +96,6 @@ def rotation_from_rotation_vector(theta: np.ndarray) -> np.ndarray:
     return np.eye(3) + s[:, None, None] * k + c[:, None, None] * (k @ k)
 
 
-def xyz_rotation(psi: np.ndarray) -> np.ndarray:
-    """Rotation matrices ``Rx(psi0) Ry(psi1) Rz(psi2)`` of Tait-Bryan angles x-y-z (Exudyn's ``NodeRigidBodyRxyz``).
-
-    Parameters
-    ----------
-    psi : ndarray, shape (n, 3), rad
-
-    Returns
-    -------
-    ndarray, shape (n, 3, 3)
-    """
-    ca, cb, cc = np.cos(psi).T
-    sa, sb, sc = np.sin(psi).T
-    r = np.empty((psi.shape[0], 3, 3))
-    r[:, 0, 0], r[:, 0, 1], r[:, 0, 2] = cb * cc, -cb * sc, sb
-    r[:, 1, 0], r[:, 1, 1], r[:, 1, 2] = ca * sc + sa * sb * cc, ca * cc - sa * sb * sc, -sa * cb
-    r[:, 2, 0], r[:, 2, 1], r[:, 2, 2] = sa * sc - ca * sb * cc, sa * cc + ca * sb * sc, ca * cb
-    return r
-
-
-def xyz_local_g(psi: np.ndarray) -> np.ndarray:
-    """``G`` of Tait-Bryan angles x-y-z, ``omega_local = G psi_t`` (n, 3, 3): the body-frame angular velocity of
-    the angle rates, ``Rz^T Ry^T e_x psi0_t + Rz^T e_y psi1_t + e_z psi2_t``."""
-    cb, cc = np.cos(psi[:, 1]), np.cos(psi[:, 2])
-    sb, sc = np.sin(psi[:, 1]), np.sin(psi[:, 2])
-    g = np.zeros((psi.shape[0], 3, 3))
-    g[:, 0, 0], g[:, 0, 1] = cb * cc, sc
-    g[:, 1, 0], g[:, 1, 1] = -cb * sc, cc
-    g[:, 2, 0], g[:, 2, 2] = sb, 1.0
-    return g
-
-
 def cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """Cross product over the last axis, written out (``np.cross`` costs several microseconds on small arrays)."""
     a0, a1, a2 = a[..., 0], a[..., 1], a[..., 2]
