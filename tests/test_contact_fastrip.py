@@ -324,10 +324,19 @@ def test_kernels_match_public_wrappers(normal_model):
         f = fastsim_strips(n.semi_axis_a[k], n.semi_axis_b[k], inp.creepage_x[k], inp.creepage_y[k], inp.spin[k],
                            STEEL.G, C["C11"][k], C["C22"][k], C["C23"][k], n.y[k], x0[k], n.half_length[k],
                            n.amplitude[k], n.dy[k], g.shape_ell, mu[k], g.t, g.t_mid, g.h_fac, o[0], o[1], o[2],
-                           o[3], o[4])
+                           o[3], o[4], True)
         np.testing.assert_allclose(f, (rs["force_x"][k], rs["force_y"][k], rs["spin_moment"][k]), rtol=1e-14)
         np.testing.assert_array_equal(o[0], rs["traction_x"][k])
         np.testing.assert_array_equal(o[4] > 0.5, rs["stick"][k])
+        # forces only (the element's evaluations): the same march vectorised over the strips, summed per strip
+        # first; it writes no cell and differs by the order of the summation only
+        blank = np.zeros((5, ny, nx))
+        f_only = fastsim_strips(n.semi_axis_a[k], n.semi_axis_b[k], inp.creepage_x[k], inp.creepage_y[k],
+                                inp.spin[k], STEEL.G, C["C11"][k], C["C22"][k], C["C23"][k], n.y[k], x0[k],
+                                n.half_length[k], n.amplitude[k], n.dy[k], g.shape_ell, mu[k], g.t, g.t_mid, g.h_fac,
+                                blank[0], blank[1], blank[2], blank[3], blank[4], False)
+        np.testing.assert_allclose(f_only, f, rtol=1e-13, atol=1e-13 * np.max(np.abs(f)))
+        assert not blank.any()
         o = np.zeros((5, ny, nx))
         f = fastrip_strips(n.semi_axis_a[k], n.semi_axis_b[k], inp.creepage_x[k], inp.creepage_y[k], inp.spin[k],
                            STEEL.G, STEEL.nu, C["C11"][k], C["C22"][k], C["C23"][k], n.y[k], x0[k], n.half_length[k],

@@ -44,8 +44,22 @@ def fastsim_flexibility(a, b, G, c11, c22, c23):
 
 
 @kernel
+def _march_cell(p_r, p_i, rate_r, rate_i, h, bound):
+    """One step of the FASTSIM march (Kalker 1982) on one strip: the trial traction ``q = p - rate h`` of the next
+    cell from the traction ``p`` of the cell before, and where ``|q|`` exceeds the traction bound the traction scaled
+    back onto it. Returns ``(q_x, q_y, sliding, p_x, p_y)``."""
+    qr = p_r - rate_r * h
+    qi = p_i - rate_i * h
+    r = bound / math.sqrt(qr * qr + qi * qi)
+    slide = r < 1.0
+    # not below 1, also 0/0 (cells outside the patch): p stays the trial value
+    fac = r if slide else 1.0
+    return qr, qi, slide, qr * fac, qi * fac
+
+
+@kernel
 def fastsim_strips(a, b, xi, eta, phi, G, c11, c22, c23, y, x0, half, amp, dy, shape, mu_c,
-                   cell_t, cell_tmid, cell_h, trx, tr_y, sx, sy, stick):
+                   cell_t, cell_tmid, cell_h, trx, tr_y, sx, sy, stick, store):
     """FASTSIM on the strips of one patch (Kalker 1982).
 
     Parameters
@@ -70,9 +84,12 @@ def fastsim_strips(a, b, xi, eta, phi, G, c11, c22, c23, y, x0, half, amp, dy, s
         Friction per cell; the bound in cell (j, i) is ``shape[i] * amp[j] * mu_c[j, i]``.
     cell_t, cell_tmid, cell_h : ndarray (nx,)
         Cell centres, step midpoints and step lengths of :func:`vtsim.contact.normal.grid_constants`.
-    trx, tr_y, sx, sy, stick : ndarray (ny, nx), written
+    trx, tr_y, sx, sy, stick : ndarray (ny, nx), written when ``store``
         Tractions on the wheel (Pa), slip of the wheel relative to the rail per unit rolling speed (-, zero in
         stick), stick flag (1.0 where the cell sticks and carries pressure).
+    store : bool
+        Write the cell distributions; without, only the forces are computed (the wheel-rail element's
+        evaluations need no more, and the march then runs about twice as fast).
 
     Returns
     -------
@@ -100,42 +117,71 @@ def fastsim_strips(a, b, xi, eta, phi, G, c11, c22, c23, y, x0, half, amp, dy, s
     fx = 0.0
     fy = 0.0
     mz = 0.0
+    if store:
+        for ii in range(nx):
+            i = nx - 1 - ii
+            ch = cell_h[i]
+            inv_ch = 1.0 / ch
+            tm = cell_tmid[i]
+            tc = cell_t[i]
+            sh = shape[i]
+            for j in range(ny):
+                rate_im = eta_L2 + phi_L3 * (tm * half[j] + x0[j])
+                qr, qi, slide, p_r, p_i = _march_cell(pr[j], pim[j], rate_re[j], rate_im, ch * dxs[j],
+                                                      sh * amp[j] * mu_c[j, i])
+                pr[j] = p_r
+                pim[j] = p_i
+                trx[j, i] = p_r
+                tr_y[j, i] = p_i
+                if slide:
+                    inv_h = inv_ch * inv_dx[j]
+                    sx[j, i] = L1 * (p_r - qr) * inv_h
+                    sy[j, i] = L2 * (p_i - qi) * inv_h
+                    stick[j, i] = 0.0
+                else:
+                    sx[j, i] = 0.0
+                    sy[j, i] = 0.0
+                    stick[j, i] = 1.0 if (amp[j] > 0.0 and sh > 0.0 and half[j] > 0.0) else 0.0
+                area = dxs[j] * dy
+                x_c = tc * half[j] + x0[j]
+                fx += p_r * area
+                fy += p_i * area
+                mz += (x_c * p_i - y[j] * p_r) * area
+        return fx, fy, mz
+    # Forces only: the same march, vectorised over the strips. A column's inputs are gathered into contiguous
+    # arrays first and the forces summed per strip, so that the loop over the strips has unit stride, no store
+    # into the (ny, nx) grids and no running sum across strips (without fast-math the compiler keeps a sum's
+    # order and would not vectorise it); about 0.6 of the time of the loop above. The forces differ from it by
+    # the order of the summation only (about 1e-15 relative).
+    bound = np.empty(ny)
+    step = np.empty(ny)
+    rate_im = np.empty(ny)
+    arm = np.empty(ny)
+    sum_x = np.zeros(ny)
+    sum_y = np.zeros(ny)
+    sum_m = np.zeros(ny)
     for ii in range(nx):
         i = nx - 1 - ii
         ch = cell_h[i]
-        inv_ch = 1.0 / ch
         tm = cell_tmid[i]
         tc = cell_t[i]
         sh = shape[i]
         for j in range(ny):
-            h = ch * dxs[j]
-            rate_im = eta_L2 + phi_L3 * (tm * half[j] + x0[j])
-            qr = pr[j] - rate_re[j] * h
-            qi = pim[j] - rate_im * h
-            gb = sh * amp[j] * mu_c[j, i]
-            fac = gb / math.sqrt(qr * qr + qi * qi)
-            if not fac < 1.0:  # also 0/0 (cells outside the patch): p stays the trial value
-                fac = 1.0
-            p_r = qr * fac
-            p_i = qi * fac
+            bound[j] = sh * amp[j] * mu_c[j, i]
+            step[j] = ch * dxs[j]
+            rate_im[j] = eta_L2 + phi_L3 * (tm * half[j] + x0[j])
+            arm[j] = tc * half[j] + x0[j]
+        for j in range(ny):
+            qr, qi, slide, p_r, p_i = _march_cell(pr[j], pim[j], rate_re[j], rate_im[j], step[j], bound[j])
             pr[j] = p_r
             pim[j] = p_i
-            trx[j, i] = p_r
-            tr_y[j, i] = p_i
-            if fac < 1.0:
-                inv_h = inv_ch * inv_dx[j]
-                sx[j, i] = L1 * (p_r - qr) * inv_h
-                sy[j, i] = L2 * (p_i - qi) * inv_h
-                stick[j, i] = 0.0
-            else:
-                sx[j, i] = 0.0
-                sy[j, i] = 0.0
-                stick[j, i] = 1.0 if (amp[j] > 0.0 and sh > 0.0 and half[j] > 0.0) else 0.0
-            area = dxs[j] * dy
-            x_c = tc * half[j] + x0[j]
-            fx += p_r * area
-            fy += p_i * area
-            mz += (x_c * p_i - y[j] * p_r) * area
+            sum_x[j] += p_r * dxs[j]
+            sum_y[j] += p_i * dxs[j]
+            sum_m[j] += (arm[j] * p_i - y[j] * p_r) * dxs[j]
+    for j in range(ny):
+        fx += sum_x[j] * dy
+        fy += sum_y[j] * dy
+        mz += sum_m[j] * dy
     return fx, fy, mz
 
 
@@ -145,7 +191,7 @@ def _fastsim_patches(a, b, xi, eta, phi, G, c11, c22, c23, y, x0, half, amp, dy,
     for k in range(a.shape[0]):
         fx[k], fy[k], mz[k] = fastsim_strips(a[k], b[k], xi[k], eta[k], phi[k], G, c11[k], c22[k], c23[k], y[k],
                                              x0[k], half[k], amp[k], dy[k], shape, mu_c[k], cell_t, cell_tmid,
-                                             cell_h, trx[k], tr_y[k], sx[k], sy[k], stick[k])
+                                             cell_h, trx[k], tr_y[k], sx[k], sy[k], stick[k], True)
 
 
 @lru_cache(maxsize=32)

@@ -118,14 +118,15 @@ class ModelTables:
 
 @kernel
 def solve_patch(code, st, tabs, fr, pen, A, B, xi, eta, phi, speed, rail_y, track_s, kf, sy, sgap, sx0, sR, sA,
-                use_sA, ws, out):
+                use_sA, ws, out, cells):
     """Normal and tangential contact of one patch (see the module docstring for the arguments).
 
     ``pen`` approach (m); ``A``, ``B`` gap curvatures at the contact point (1/m; ``A`` also scales the strips'
     longitudinal curvature of the strip models); ``xi``, ``eta`` (-), ``phi`` (1/m) creepages; ``speed`` rolling
     speed (m/s); ``rail_y`` contact position on the rail profile and ``track_s`` along the track (m), for the
     friction of model ``kf``; ``sy``, ``sgap``, ``sx0``, ``sR`` (and ``sA`` with ``use_sA``) the geometry strips of
-    a strip-based normal model.
+    a strip-based normal model. With ``cells`` (bool) the tangential models of the cell grid leave their cell
+    distributions in ``ws`` (a FASTSIM patch costs about half as much without them).
     """
     log_r, log_g, t_nodes, ktab, strip_c, cell_c, edges = tabs
     fs, fpy, fpm, fpoff, fz, fzoff = fr
@@ -173,7 +174,7 @@ def solve_patch(code, st, tabs, fr, pen, A, B, xi, eta, phi, speed, rail_y, trac
                     amp_b[j] = amps[j]
             fx, fy, mz = fastsim_strips(a, b, xi, eta, phi, G, c11, c22, c23, ys, x0s, a_s, amp_b, dys,
                                         cell_c[4] if parabolic else cell_c[3], mu_c, cell_c[0], cell_c[1],
-                                        cell_c[2], px, py, sxs, sys_, stick)
+                                        cell_c[2], px, py, sxs, sys_, stick, cells)
         else:
             fx, fy, mz = fastrip_strips(a, b, xi, eta, phi, G, nu, c11, c22, c23, ys, x0s, a_s, amps, dys, mu_c,
                                         tang == FASTRIP_YAW, edges, cell_c[0], cell_c[1], cell_c[2], cell_c[3],
@@ -218,7 +219,7 @@ def solve_batch(code, st, tabs, fr, pen, A, B, xi, eta, phi, speed, rail_y, trac
     res = np.zeros(N_OUT)
     for p in range(P):
         solve_patch(code, st, tabs, fr, pen[p], A[p], B[p], xi[p], eta[p], phi[p], speed[p], rail_y[p], track_s[p],
-                    kf[p], sy[p], sgap[p], sx0[p], sR[p], sA[p], use_sA, ws, res)
+                    kf[p], sy[p], sgap[p], sx0[p], sR[p], sA[p], use_sA, ws, res, with_cells)
         for r in range(N_OUT):
             out[r, p] = res[r]
         ny = ws[W_Y].shape[0]

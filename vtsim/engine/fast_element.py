@@ -403,7 +403,7 @@ def _element_core(position, rotation, velocity, omega, centre, s, origin, rot, i
                 # solved as the mirror image for a right wheel (side -1): the strips are in pair coordinates
                 solve_patch(code, settings, tabs, fric, pen, A, B, xi, side * eta, side * phi, speed_safe, rail_y,
                             s[w], w_fric[w], st[w, k, 0], st[w, k, 1], st[w, k, 2], st[w, k, 3], st[w, k, 0], False,
-                            ws, pout)
+                            ws, pout, False)
                 Fn = pout[P_NORMAL_FORCE]
                 px = pout[P_FORCE_X]
                 py = side * pout[P_FORCE_Y]
