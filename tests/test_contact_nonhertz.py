@@ -138,9 +138,11 @@ def _exact_influence(y_t, x0_t, y, dy, xe, weight, a_j):
 
 @pytest.mark.parametrize("nx", [20, 15])
 def test_influence_sums_match_the_exact_cell_integrals(nx):
-    # The MKP-YAW influence sums take the exact 1/r cell integrals near each target and the corrected midpoint rule
-    # farther out; against the exact integral of every cell (closed form above) they agree within 5e-5 on patches
-    # of length/width 0.2-5 with yaw-shifted strips and empty strips (odd nx puts a cell centre on each target).
+    # The MKP-YAW influence sums take the exact 1/r cell integrals near each target and the cell average of the
+    # fourth-order Taylor expansion of 1/r farther out (error about (h/r)^6/448 of a cell's integral, 2e-4 at the
+    # boundary of 1.5 cell sizes); against the exact integral of every cell (closed form above) they agree within
+    # 1e-5 on patches of length/width 0.2-5 with yaw-shifted strips and empty strips (odd nx puts a cell centre on
+    # each target). Measured: 8.0e-6 (the second-order midpoint rule beyond 3 cell sizes gave 1.6e-5).
     from vtsim.contact.kik_piotrowski import strip_influence, work_size
     from vtsim.contact.normal import grid_constants
 
@@ -165,4 +167,4 @@ def test_influence_sums_match_the_exact_cell_integrals(nx):
         ok = ref > 0
         assert np.all(np.isfinite(I))
         worst = max(worst, float(np.max(np.abs(I[ok] - ref[ok]) / ref[ok])))
-    assert worst < 5e-5
+    assert worst < 1e-5

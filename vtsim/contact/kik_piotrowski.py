@@ -108,11 +108,13 @@ def sqrt_antiderivative(t):
 
 
 #: Cells of a source strip whose centre lies farther than ``FAR_FIELD`` cell sizes (the larger of the cell's length
-#: and the strip width) from the target take the midpoint rule with its second-order correction instead of the
-#: exact integral of ``1/r`` (see :func:`strip_influence`); the cells nearer than that, which carry the singular part,
-#: stay exact. The rule's error per cell is about ``(h/r)^4 / 80`` of the cell's integral: below 2e-4 at the boundary,
-#: and the influence sums of a patch change by less than 2e-5 of their value (``tests/test_contact_nonhertz.py``).
-FAR_FIELD = 3.0
+#: and the strip width) from the target take the cell average of ``1/r`` from its Taylor expansion to fourth order
+#: instead of the exact integral (see :func:`strip_influence`); the cells nearer than that, which carry the singular
+#: part, stay exact. The expansion's error per cell is about ``(h/r)^6 / 448`` of the cell's integral: below 2e-4 at
+#: the boundary. Measured against the exact integral of every cell, the influence sums of a patch differ by less than
+#: 1e-5 of their value, and the normal forces of the contact benchmark's patches by 3e-6 (the second-order rule with
+#: the boundary at 3 cell sizes: 7e-6, in more time; ``tests/test_contact_nonhertz.py``).
+FAR_FIELD = 1.5
 
 
 @kernel
@@ -145,9 +147,12 @@ def strip_influence(n_target, y_t, x0_t, y, dy, xe, weight, a_j, work, bits_tmp,
       ``H(u, vt) - H(u, vb) = u log((vt + rt)/(vb + rb)) + vt (log(u + rt) - log vt) - vb (log(u + rb) - log vb)``:
       three logarithms per cell edge instead of four inverse hyperbolic sines, all through :func:`log_vec` in one
       vectorised pass.
-    * The other cells, where ``1/r`` is smooth, take the midpoint rule with its second-order term,
-      ``W = A / r (1 + (h^2 (2 X^2 - Y^2) + k^2 (2 Y^2 - X^2)) / (24 r^4))`` for a cell ``h x k`` of area ``A``
-      whose centre is at ``(X, Y)`` from the target (the Taylor expansion of ``1/r`` over the rectangle).
+    * The other cells, where ``1/r`` is smooth, take the cell average of the Taylor expansion of ``1/r`` about the
+      cell centre to fourth order: for a cell ``h x k`` of area ``A`` whose centre is at ``(X, Y)`` from the target,
+      ``W = A (f + (h^2 f_xx + k^2 f_yy)/24 + (h^4 f_xxxx + k^4 f_yyyy)/1920 + h^2 k^2 f_xxyy/576)`` with
+      ``f = 1/r``, ``f_xx = (2 X^2 - Y^2)/r^5``, ``f_xxxx = (24 X^4 - 72 X^2 Y^2 + 9 Y^4)/r^9``,
+      ``f_xxyy = (81 X^2 Y^2 - 12 X^4 - 12 Y^4)/r^9`` (and ``f_yy``, ``f_yyyy`` with X and Y exchanged); the
+      averages of ``u^2``, ``u^4`` and ``u^2 v^2`` over the cell are ``h^2/12``, ``h^4/80`` and ``h^2 k^2/144``.
 
     Sources without length (``a_j = 0``, zero weight) are skipped.
     """
@@ -202,11 +207,14 @@ def strip_influence(n_target, y_t, x0_t, y, dy, xe, weight, a_j, work, bits_tmp,
             work[n + 1] = vb if vb > 0 else 1.0
             n += 2
     log_vec(work, n, bits_tmp, k_tmp)
-    # pass 2: exact integrals of the near cells, corrected midpoint rule elsewhere
+    # pass 2: exact integrals of the near cells, the fourth-order expansion elsewhere
     n = 0
     terms = np.empty(nx)
     c24 = 1.0 / 24.0
     dy2 = dy * dy
+    dy4 = dy2 * dy2
+    c1920 = 1.0 / 1920.0
+    c576 = 1.0 / 576.0
     for i in range(n_target):
         acc = 0.0
         x0i = x0_t[i]
@@ -216,11 +224,12 @@ def strip_influence(n_target, y_t, x0_t, y, dy, xe, weight, a_j, work, bits_tmp,
             dxj = (xe[j, nx] - xe[j, 0]) / nx
             Yc = y[j] - y_t[i]
             c_lo, c_hi = _near_cells(xe[j, 0], dxj, dy, Yc, x0i, nx)
-            # every cell by the corrected midpoint rule (a loop without branches or a running sum, so that it
+            # every cell by the fourth-order expansion (a loop without branches or a running sum, so that it
             # vectorises: without fast-math the compiler keeps a sum's order), then the near cells' terms dropped
             # (they take the exact integrals below) and the rest summed
             area = dxj * dy
             dx2 = dxj * dxj
+            dx4 = dx2 * dx2
             Y2 = Yc * Yc
             xc0 = xe[j, 0] + 0.5 * dxj - x0i
             for c in range(nx):
@@ -230,7 +239,13 @@ def strip_influence(n_target, y_t, x0_t, y, dy, xe, weight, a_j, work, bits_tmp,
                 # a cell centred on the target (odd nx) is a near cell: its term is dropped, never inf
                 inv_r = 1.0 / math.sqrt(r2) if r2 > 0 else 0.0
                 inv_r2 = inv_r * inv_r
-                corr = (dx2 * (2.0 * X2 - Y2) + dy2 * (2.0 * Y2 - X2)) * c24 * (inv_r2 * inv_r2)
+                inv_r4 = inv_r2 * inv_r2
+                X4 = X2 * X2
+                Y4 = Y2 * Y2
+                XY = X2 * Y2
+                corr = ((dx2 * (2.0 * X2 - Y2) + dy2 * (2.0 * Y2 - X2)) * c24 * inv_r4
+                        + ((dx4 * (24.0 * X4 - 72.0 * XY + 9.0 * Y4) + dy4 * (24.0 * Y4 - 72.0 * XY + 9.0 * X4)) * c1920
+                           + dx2 * dy2 * (81.0 * XY - 12.0 * (X4 + Y4)) * c576) * (inv_r4 * inv_r4))
                 terms[c] = weight[j, c] * (1.0 + corr) * inv_r
             for c in range(max(c_lo, 0), c_hi + 1):
                 terms[c] = 0.0
