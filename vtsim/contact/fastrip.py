@@ -130,7 +130,7 @@ def fastrip_strips(a_e, b_e, xi, eta, phi, G, nu, c11, c22, c23, y, x0, aj, amp,
     fts_sx = work[2]
     fts_sy = work[3]
     fastsim_strips(a_e, b_e, xi, eta, phi, G, c11, c22, c23, y, x0, aj, amp, dy, shape_ell, px, cell_t, cell_tmid,
-                   cell_h, fts_x, fts_y, fts_sx, fts_sy, stick)
+                   cell_h, fts_x, fts_y, fts_sx, fts_sy, stick, True)
     L1, L2, _ = fastsim_flexibility(a_e, b_e, G, c11, c22, c23)
     fx = 0.0
     fy = 0.0
