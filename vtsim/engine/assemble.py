@@ -17,6 +17,7 @@ from vtsim.engine.fast_element import IRR_DZ, N_IRR
 from vtsim.engine.wheel_rail import DEFAULT_NORMAL_DAMPING, MIN_CURVATURE, WheelLayout, WheelRailElement
 from vtsim.vehicle.build import start_position
 from vtsim.vehicle.statics import solve_statics
+from vtsim.vehicle.topology import SPINNING_KINDS
 
 
 @dataclass
@@ -218,7 +219,7 @@ def assemble(topology, layout, table, contact_model, speed: float, *, irregulari
     j0 = int(np.argmin(np.where(cp0.active[0], cp0.gap[0], np.inf)))
     r_roll = float(cp0.rolling_radius[0, j0])
     for i, b in enumerate(topology.bodies):
-        if b.kind in ("wheelset", "wheel"):
+        if b.kind in SPINNING_KINDS:
             omega[i, 1] = speed / r_roll
 
     layout_wheels = WheelLayout(
@@ -397,7 +398,7 @@ def _settle(element, topology, positions, velocity, omega, q_static, index, iter
     fn = last["normal_force"]
     arm_z = last["position_global"][:, :, 2] - positions[element.wheels.body][:, None, 2]
     for b in bodies:
-        if topology.bodies[b].kind not in ("wheelset", "wheel"):
+        if topology.bodies[b].kind not in SPINNING_KINDS:
             continue
         mine = element.wheels.body == b
         weight = fn[mine]

@@ -33,6 +33,7 @@ from vtsim.contact.patch_solver import (HERTZ, P_FORCE_X, P_FORCE_Y, P_FRICTION_
 from vtsim.engine.wheel_rail import MIN_CURVATURE
 from vtsim.geometry.contact_points import INACTIVE_FILL, N_SLOTS, ContactPoints
 from vtsim.geometry.table import _PACK, ContactTable
+from vtsim.vehicle.topology import SPINNING_KINDS
 
 # Columns of the packed contact table (vtsim.geometry.table._PACK) the kernel reads.
 _TABLE_FIELDS = ["gap", "y_wheel", "y_rail", "z_rail", "rolling_radius", "contact_angle", "x_shift", "curvature_x",
@@ -626,22 +627,11 @@ def element_kernel(position, rotation, velocity, omega, s_guess, irr, has_irr, c
 #: Tait-Bryan angles x-y-z (velocities: the angle rates; forces: the torque mapped onto the angles) for the others.
 ROT_VECTOR, ROT_XYZ = 0, 1
 
-#: Kinds of the bodies that spin about their axle (``vtsim.vehicle`` topology): they carry rotation vectors.
-SPINNING_KINDS = ("wheelset", "wheel")
-
 
 def rotation_kinds(bodies) -> np.ndarray:
-    """The kind of each body's rotation coordinates (:data:`ROT_VECTOR` for a spinning body, else
-    :data:`ROT_XYZ`), int64 (B,), for ``bodies`` of a vehicle topology."""
-    return np.array([ROT_VECTOR if b.kind in SPINNING_KINDS else ROT_XYZ for b in bodies], dtype=np.int64)
-
-#: Kinds of the bodies that spin about their axle (``vtsim.vehicle`` topology): they carry rotation vectors.
-SPINNING_KINDS = ("wheelset", "wheel")
-
-
-def rotation_kinds(bodies) -> np.ndarray:
-    """The kind of each body's rotation coordinates (:data:`ROT_VECTOR` for a spinning body, else
-    :data:`ROT_XYZ`), int64 (B,), for ``bodies`` of a vehicle topology."""
+    """The kind of each body's rotation coordinates (:data:`ROT_VECTOR` for a body that spins about its axle,
+    ``vtsim.vehicle.topology.SPINNING_KINDS``, else :data:`ROT_XYZ`), int64 (B,), for ``bodies`` of a vehicle
+    topology."""
     return np.array([ROT_VECTOR if b.kind in SPINNING_KINDS else ROT_XYZ for b in bodies], dtype=np.int64)
 
 
@@ -734,7 +724,8 @@ def generalized_forces_kernel(force, moment, rotation, q, rot_kind):
     for b in range(nb):
         for i in range(3):
             out[6 * b + i] = force[b, i]
-            t[i] = rotation[b, 0, i] * moment[b, 0] + rotation[b, 1, i] * moment[b, 1] + rotation[b, 2, i] * moment[b, 2]
+            t[i] = (rotation[b, 0, i] * moment[b, 0] + rotation[b, 1, i] * moment[b, 1]
+                    + rotation[b, 2, i] * moment[b, 2])
         if rot_kind[b] == ROT_XYZ:
             _xyz_local_g(q[6 * b + 4], q[6 * b + 5], G)
             for i in range(3):

@@ -35,9 +35,8 @@ from vtsim.engine import fast_element
 from vtsim.engine.wheel_rail import WheelRailElement
 from vtsim.params.schemas_scenario import DEFAULT_NEWTON_TOLERANCE
 from vtsim.vehicle.statics import GRAVITY
+from vtsim.vehicle.topology import SPINNING_KINDS
 
-#: Bodies that spin about their own y axis (their suspension attachments are put on that axis).
-SPINNING_KINDS = fast_element.SPINNING_KINDS
 
 
 @dataclass
@@ -216,7 +215,8 @@ class VehicleModel:
                                          if self.rotation_kinds[i] != fast_element.ROT_VECTOR))
         for i, b in enumerate(topology.bodies):
             inertia = RigidBodyInertia(mass=b.mass, inertiaTensor=np.diag(b.inertia))
-            node_type = exu.NodeType.RotationRotationVector if b.kind in SPINNING_KINDS else exu.NodeType.RotationRxyz
+            node_type = (exu.NodeType.RotationRotationVector if self.rotation_kinds[i] == fast_element.ROT_VECTOR
+                         else exu.NodeType.RotationRxyz)
             d = mbs.CreateRigidBody(inertia=inertia, referencePosition=list(self.reference_positions[i]),
                                     initialVelocity=list(initial_velocity[i]),
                                     initialAngularVelocity=list(initial_omega[i]),

@@ -28,7 +28,8 @@ from __future__ import annotations
 import numpy as np
 
 from vtsim._jit import kernel
-from vtsim.engine.fast_element import ROT_XYZ, SPINNING_KINDS, increment_map, rotation_kinds
+from vtsim.engine.fast_element import ROT_XYZ, increment_map, rotation_kinds
+from vtsim.vehicle.topology import SPINNING_KINDS
 
 BLOW_OFF_RESIDUAL_SLOPE = 0.05
 
@@ -198,8 +199,8 @@ class NonlinearConnections:
             return jac
         rot0, kin = self._work
         return nonlinear_jacobian_kernel(_f64(position), _f64(rotation), _f64(velocity), _f64(omega), _f64(q),
-                                         self.rotation_kinds, float(f_q), float(f_v), self._conn_i, self._conn_f, self._part_i,
-                                         self._part_f, self._tab_x, self._tab_y, rot0, kin, jac)
+                                         self.rotation_kinds, float(f_q), float(f_v), self._conn_i, self._conn_f,
+                                         self._part_i, self._part_f, self._tab_x, self._tab_y, rot0, kin, jac)
 
     def part_forces(self, u, v):
         """Forces of the nonlinear parts on ``body1`` (N, body0 axes), shape (m, 3), from the relative displacements

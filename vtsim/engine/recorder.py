@@ -521,7 +521,8 @@ class Recorder:
         self.last_time = t
         self.time[i] = t
         record_kernel(i, out, self._lay, np.ascontiguousarray(q, dtype=float), self._q_t0,
-                      model.reference_positions, model.rotation_kinds, self._s_body, i == 0, fast.trk, fast.trk_p, self._side,
+                      model.reference_positions, model.rotation_kinds, self._s_body, i == 0, fast.trk, fast.trk_p,
+                      self._side,
                       self.q_static, self._tbuf, self._cbuf, self._wbuf, self._bbuf, self._ever)
         s_mean = self._tbuf[i, 0]
         if self._s_start is None:

@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from vtsim.vehicle.topology import BodySpec, ConnectionSpec, VehicleTopology, WheelSpec
+from vtsim.vehicle.topology import SPINNING_KINDS, BodySpec, ConnectionSpec, VehicleTopology, WheelSpec
 
 #: Lateral distance of the taping line from the inner face of the wheel (EN 13715 for S1002; also the LM wheel
 #: of TB/T 449), m.
@@ -284,7 +284,7 @@ def wheelset_spin_rates(topology: VehicleTopology, speed: float, rolling_radius=
     omega = np.zeros((len(topology.bodies), 3))
     radius = {w.body: w.nominal_radius for w in topology.wheels}
     for i, b in enumerate(topology.bodies):
-        if b.kind in ("wheelset", "wheel"):
+        if b.kind in SPINNING_KINDS:
             r = radius[b.name] if rolling_radius is None else rolling_radius[i]
             omega[i, 1] = speed / r
     return omega

@@ -14,6 +14,9 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+#: Body kinds that spin about their own y axis (solid wheelsets and independent wheels).
+SPINNING_KINDS = ("wheelset", "wheel")
+
 
 @dataclass(frozen=True)
 class BodySpec:
