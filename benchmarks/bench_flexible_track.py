@@ -6,12 +6,13 @@ Runs the main job's metro car (examples/metro_curve_R400.toml) for ``--duration`
 * the floating slab track of the same paper (examples/metro_curve_R400_slab.toml),
 * the ballasted track ballast_uic54 (the same scenario with ``track = "ballast_uic54"``),
 
-and the slab track again with windows of other margins, and reports for each: wall seconds per simulated second
-of the solve, force evaluations and Jacobians per simulated second, the window's size (m and DOFs, of them coupled
-to the vehicle), and the ratio of the solve time to the rigid track's. A short warm-up run of each case first
-loads (or compiles) the numba kernels.
+and the slab track again with windows of other margins (how the cost grows with the modelled track length), and
+reports for each: wall seconds per simulated second of the solve and of the whole run (with the track's
+factorisation and the recording), force evaluations and Jacobians per simulated second, the window's size (m and
+DOFs, of them the rail DOFs the wheels reach), and the ratio of the solve time to the rigid track's. A short warm-up
+run of each case first loads (or compiles) the numba kernels.
 
-Run:  python benchmarks/bench_flexible_track.py [--duration 1] [--margins 6,10,20]
+Run:  python benchmarks/bench_flexible_track.py [--duration 1] [--margins 4,20,40]
 """
 from __future__ import annotations
 
@@ -53,7 +54,7 @@ def main(argv=None):
 
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--duration", type=float, default=1.0, help="simulated seconds per case")
-    parser.add_argument("--margins", default="6,10,20", help="slab window margins to compare, m")
+    parser.add_argument("--margins", default="4,20,40", help="slab window margins to compare, m")
     args = parser.parse_args(argv)
     margins = [float(m) for m in args.margins.split(",") if m]
     print(f"load average before: {os.getloadavg()[0]:.2f}")
@@ -63,7 +64,9 @@ def main(argv=None):
         t0 = time.perf_counter()
         simulate(scenario, duration=0.01, window=window)
         warm = time.perf_counter() - t0
+        t0 = time.perf_counter()
         r = simulate(scenario, duration=args.duration, window=window)
+        whole = time.perf_counter() - t0
         m = r.metadata
         if m["status"] != "completed":
             print(f"{name}: {m['status']}: {m['failure']}")
@@ -71,13 +74,13 @@ def main(argv=None):
         solve = m["solve_wall_time"] / sim_t
         base = solve if base is None else base
         tw = m.get("track_window") or {}
-        rows.append((name, solve, m["force_evaluations"] / sim_t, m["jacobian_evaluations"] / sim_t,
+        rows.append((name, solve, whole / sim_t, m["force_evaluations"] / sim_t, m["jacobian_evaluations"] / sim_t,
                      tw.get("length", 0.0), tw.get("dof", 0), tw.get("coupled_dof", 0), solve / base, warm))
-    print(f"{'case':24s} {'solve s/s':>10s} {'evals/s':>9s} {'jac/s':>7s} {'window m':>9s} {'DOF':>6s} "
-          f"{'coupled':>8s} {'x rigid':>8s} {'warm-up s':>10s}")
+    print(f"{'case':24s} {'solve s/s':>10s} {'whole s/s':>10s} {'evals/s':>9s} {'jac/s':>7s} {'window m':>9s} "
+          f"{'DOF':>6s} {'reached':>8s} {'x rigid':>8s} {'warm-up s':>10s}")
     for row in rows:
-        print(f"{row[0]:24s} {row[1]:10.2f} {row[2]:9.0f} {row[3]:7.0f} {row[4]:9.1f} {row[5]:6d} {row[6]:8d} "
-              f"{row[7]:8.2f} {row[8]:10.1f}")
+        print(f"{row[0]:24s} {row[1]:10.2f} {row[2]:10.2f} {row[3]:9.0f} {row[4]:7.0f} {row[5]:9.1f} {row[6]:6d} "
+              f"{row[7]:8d} {row[8]:8.2f} {row[9]:10.1f}")
     print(f"load average after: {os.getloadavg()[0]:.2f}")
 
 

@@ -299,9 +299,9 @@ def test_shape_functions_reproduce_cubic_and_linear_fields(ballasted):
 
 
 def test_compiled_rail_motion_equals_the_shape_functions(slab):
-    # the engine's compiled rail motion at the wheels against the structure's interpolation, with part of the DOFs
-    # available (as in the coupled part of a window)
-    from vtsim.track.rail_kernels import rail_motion_kernel
+    # the engine's compiled rail motion at the wheels (the state at the end of a step: no compliance) against the
+    # structure's interpolation, with part of the DOFs available (as in the coupled part of a window)
+    from vtsim.track.rail_kernels import condensed_rail_kernel
 
     ts = build_structure(slab, length=18.0)
     rng = np.random.default_rng(2)
@@ -315,14 +315,19 @@ def test_compiled_rail_motion_equals_the_shape_functions(slab):
     rows = np.arange(7, dtype=np.int64)[::-1].copy()     # any row order
     irr = rng.normal(size=(7, x.size))
     out = irr.copy()
+    u = np.einsum("pia,pa->pi", N, q[dofs])
+    X = u.ravel()                                        # the coordinates at the state: v, w, phi per wheel
     d2, N2, dN2 = np.zeros_like(dofs), np.zeros_like(N), np.zeros_like(dN)
-    bad = rail_motion_kernel(x, rail, ts.node_spacing, ts.n_nodes, ts.head_height, np.zeros(len(x)), q[avail], q_t[avail], local, rows,
-                             out, d2, N2, dN2)
+    x0, g = np.zeros(X.size), np.zeros(X.size)
+    none = np.zeros((X.size, X.size))
+    bad = condensed_rail_kernel(x, rail, ts.node_spacing, ts.n_nodes, ts.head_height, np.zeros(len(x)), X, q[avail],
+                                q_t[avail], none, none, 0.0, local, rows, out, d2, N2, dN2, x0, g)
     assert bad == -1
     np.testing.assert_array_equal(d2, dofs)
     np.testing.assert_allclose(N2, N, rtol=0, atol=1e-15)
     np.testing.assert_allclose(dN2, dN, rtol=0, atol=1e-12)
-    u = np.einsum("pia,pa->pi", N, q[dofs])
+    np.testing.assert_allclose(x0, X, rtol=1e-12, atol=1e-12)
+    assert np.all(g == 0.0)
     du = np.einsum("pia,pa->pi", dN, q[dofs])
     ut = np.einsum("pia,pa->pi", N, q_t[dofs])
     h = ts.head_height
@@ -332,9 +337,73 @@ def test_compiled_rail_motion_equals_the_shape_functions(slab):
         np.testing.assert_allclose(out[rows[i]] - irr[rows[i]], e, rtol=1e-12, atol=1e-12)
     # a DOF that is not available is reported with the first wheel that needs it
     local[dofs[5, 3]] = -1
-    bad = rail_motion_kernel(x, rail, ts.node_spacing, ts.n_nodes, ts.head_height, np.zeros(len(x)), q[avail], q_t[avail], local, rows,
-                             irr.copy(), d2, N2, dN2)
+    bad = condensed_rail_kernel(x, rail, ts.node_spacing, ts.n_nodes, ts.head_height, np.zeros(len(x)), X, q[avail],
+                                q_t[avail], none, none, 0.0, local, rows, irr.copy(), d2, N2, dN2, x0, g)
     assert bad == int(np.flatnonzero((dofs == dofs[5, 3]).any(axis=1))[0])
+
+
+def test_track_step_condenses_on_the_wheels(slab):
+    """One step of the track integrator under wheel loads g, taken two ways: the condensed rail motion at the wheels,
+    ``X = x0 + S g`` (compliance_kernel, condensed_rail_kernel), must be the rail's motion at the wheels after the
+    full step (commit: the consistent nodal loads N^T g through the factorised matrix). Linear algebra, exact to
+    round-off; and the loads that go with X are g again."""
+    from vtsim.engine.track_integrator import TrackIntegrator
+    from vtsim.track.rail_kernels import compliance_kernel, condensed_rail_kernel
+
+    ts = build_structure(slab, length=18.0)
+    rng = np.random.default_rng(5)
+    coupled = np.arange(ts.n_dof)
+    it = TrackIntegrator(ts, coupled)
+    it.configure(1e-3, 0.9)
+    it.set_state(rng.normal(size=ts.n_dof) * 1e-4, rng.normal(size=ts.n_dof) * 1e-3,
+                 rng.normal(size=ts.n_dof) * 1e-1)
+    x = np.array([4.1, 4.1, 6.6, 6.6])
+    rail = np.array([0, 1, 0, 1], dtype=np.int64)
+    h = 1e-3
+    p = it.predict(h)
+    local = np.arange(ts.n_dof, dtype=np.int64)
+    nw = len(x)
+    dofs, N, dN = np.zeros((nw, 10), dtype=np.int64), np.zeros((nw, 3, 10)), np.zeros((nw, 3, 10))
+    S, dS = np.zeros((3 * nw, 3 * nw)), np.zeros((3 * nw, 3 * nw))
+    assert compliance_kernel(x, rail, ts.node_spacing, ts.n_nodes, local, p["ainv"], h * h * it.method[2], dofs, N,
+                             dN, S, dS) == -1
+    np.testing.assert_allclose(S, S.T, rtol=0, atol=1e-12 * np.abs(S).max())
+    g = np.tile([2e3, -5e4, 300.0], nw)                 # lateral and vertical force, moment on each rail
+    x0 = np.einsum("wrj,wj->wr", N, p["q0c"][dofs]).ravel()
+    X = x0 + S @ g
+    it.commit(h, g, dofs, N)
+    np.testing.assert_allclose(np.einsum("wrj,wj->wr", N, it.q[dofs]).ravel(), X, rtol=1e-9,
+                               atol=1e-9 * np.abs(X).max())
+    # the rates at the step's end: the predicted ones plus gamma / (h beta) times the displacement over the step
+    x0_t = np.einsum("wrj,wj->wr", N, p["v0c"][dofs]).ravel()
+    np.testing.assert_allclose(np.einsum("wrj,wj->wr", N, it.q_t[dofs]).ravel(), x0_t + it.rate(h) * (X - x0),
+                               rtol=1e-9, atol=1e-9 * np.abs(x0_t).max())
+    out, x0b, gb = np.zeros((7, nw)), np.zeros(3 * nw), np.zeros(3 * nw)
+    assert condensed_rail_kernel(x, rail, ts.node_spacing, ts.n_nodes, ts.head_height, np.zeros(nw), X, p["q0c"],
+                                 p["v0c"], np.linalg.inv(S), dS, it.rate(h), local, np.arange(7, dtype=np.int64),
+                                 out, dofs, N, dN, x0b, gb) == -1
+    np.testing.assert_allclose(gb, g, rtol=1e-6)
+
+
+def test_track_integrator_settles_to_the_static_deflection(ballasted):
+    """A constant point load on the ballasted window, stepped by the track integrator from rest: the damped track
+    settles to the static solution of K q = f (the closed form's discrete counterpart), and the generalised-alpha
+    method's equilibrium M q_tt + C q_t + K q = f holds at every step's end."""
+    from vtsim.engine.track_integrator import TrackIntegrator
+
+    ts = build_structure(ballasted, length=12.0)
+    it = TrackIntegrator(ts, np.arange(ts.n_dof))
+    it.configure(1e-3, 0.9)
+    dofs, N, _ = ts.rail_interpolation(np.array([6.15]), np.array([0]))
+    g = np.array([0.0, -5e4, 0.0])
+    f = np.zeros(ts.n_dof)
+    np.add.at(f, dofs[0], N[0].T @ g)
+    for k in range(1, 1501):
+        it.commit(k * 1e-3, g, dofs, N)
+    residual = ts.mass @ it.q_tt + ts.damping @ it.q_t + ts.stiffness @ it.q - f
+    assert np.abs(residual).max() < 1e-6 * np.abs(f).max()
+    static = spla.spsolve(ts.stiffness.tocsc(), f)
+    np.testing.assert_allclose(it.q, static, atol=1e-3 * np.abs(static).max())
 
 
 def test_consistent_loads_balance_force_and_moment(ballasted):

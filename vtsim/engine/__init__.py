@@ -64,8 +64,9 @@ def _track_channels(model, n: int, channels: dict, units: dict) -> None:
     samples = model.track_samples[:n]
     if model.track is None or not samples:
         return
-    for name in samples[0]:
-        values = np.array([np.asarray(sample[name], dtype=float) for sample in samples])
+    stacked = np.array(samples)                                 # (samples, channels, wheels)
+    for k, name in enumerate(model.track.structure.channel_names()):
+        values = stacked[:, k]
         if len(values) < n:  # a run stopped at a sample the track did not record: the last value repeats
             values = np.concatenate([values, np.repeat(values[-1:], n - len(values), axis=0)])
         channels[f"track.{name}"] = values

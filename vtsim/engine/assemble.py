@@ -345,18 +345,22 @@ def flexible_track(track, wheel_s, wheel_side, nominal_height, wheel_load, windo
     coupling = TrackCoupling(structure, wheel_side, wheel_s, nominal_height, shift)
     stiffness = structure.stiffness.tocsc()
 
-    def static(s):
-        # static deflection under the wheel loads at s (the rails' own weight is in the reference state)
-        coupling._interpolation(s)
-        _, dofs, N, _ = coupling._interp
+    def loads(s):
+        # the wheel loads at s as consistent nodal loads (the rails' own weight is in the reference state)
+        dofs, N, _ = structure.rail_interpolation(np.asarray(s, dtype=float) - structure.start, coupling.rail)
         f = np.zeros(structure.n_dof)
         np.add.at(f, dofs.ravel(), (N[:, 1, :] * -np.asarray(wheel_load, dtype=float)[:, None]).ravel())
-        return spsolve(stiffness, f)
+        return f
 
     s0 = np.asarray(wheel_s, dtype=float)
     ds = 1e-3
-    coupling.set_structure_state(static(s0), float(speed) * (static(s0 + ds) - static(s0 - ds)) / (2.0 * ds))
-    coupling._interpolation(s0)
+    f0 = loads(s0)
+    q0 = spsolve(stiffness, f0)
+    v0 = float(speed) * (spsolve(stiffness, loads(s0 + ds)) - spsolve(stiffness, loads(s0 - ds))) / (2.0 * ds)
+    # the accelerations in equilibrium with that state (what the generalised-alpha method starts from)
+    a0 = spsolve(structure.mass.tocsc(), f0 - structure.stiffness @ q0 - structure.damping @ v0)
+    coupling.set_structure_state(q0, v0, a0)
+    coupling.X = coupling.wheel_motion(s0)
     return coupling
 
 

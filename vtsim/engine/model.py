@@ -265,12 +265,13 @@ class VehicleModel:
         coupled_nodes = []
         if track is not None:
             coupled_nodes = self._add_track(track)
-        self._n_track = track.n_coupled if track is not None else 0
+        self._n_track = track.n_coordinates if track is not None else 0
         self.rotors = None
         if loads.traction is not None and any(d is not None for d in loads.traction.wheelset_drivetrains):
             coupled_nodes = coupled_nodes + [self._add_rotors(loads.traction, initial_omega)]
         self._n_rotor = self.rotors.n if self.rotors is not None else 0
-        #: coordinates of the vehicle object: the bodies' 6 each, the coupled track DOFs, the motor rotors
+        #: coordinates of the vehicle object: the bodies' 6 each, the track's coordinates at the wheels, the motor
+        #: rotors
         self._n_object = 6 * self.n_bodies + self._n_track + self._n_rotor
         self._ode2 = mbs.AddObject(eii.ObjectGenericODE2(nodeNumbers=self.nodes + coupled_nodes,
                                                           massMatrix=exu.MatrixContainer(),
@@ -281,17 +282,16 @@ class VehicleModel:
         self._coordinate_index = np.concatenate([
             np.arange(mbs.GetNodeODE2Index(n), mbs.GetNodeODE2Index(n) + 6) for n in self.nodes])
         self.track_samples = []
-        self._track_index = (np.zeros(0, dtype=int), np.zeros(0, dtype=int))
+        self._track_index = np.zeros(0, dtype=int)
         if track is not None:
-            f0 = mbs.GetNodeODE2Index(self._track_nodes[0])
-            c0 = mbs.GetNodeODE2Index(self._track_nodes[1])
-            self._track_index = (np.arange(f0, f0 + track.n_free), np.arange(c0, c0 + track.n_coupled))
+            c0 = mbs.GetNodeODE2Index(self._track_node)
+            self._track_index = np.arange(c0, c0 + track.n_coordinates)
         self._rotor_index = np.zeros(0, dtype=int)
         if self.rotors is not None:
             r0 = mbs.GetNodeODE2Index(self._rotor_node)
             self._rotor_index = np.arange(r0, r0 + self._n_rotor)
         #: Exudyn's ODE2 indices of the vehicle object's coordinates, in its order
-        self._object_index = np.concatenate([self._coordinate_index, self._track_index[1], self._rotor_index])
+        self._object_index = np.concatenate([self._coordinate_index, self._track_index, self._rotor_index])
         self.energy = None
         self.evaluations = 0
         self.jacobians = 0
@@ -331,61 +331,18 @@ class VehicleModel:
 
     # ------------------------------------------------------------------------------------------------ track
     def _add_track(self, track):
-        """The flexible track window: two generic nodes (the DOFs the wheels never reach, and the coupled ones the
-        vehicle's force function sees) and one object with the track's constant sparse mass, stiffness and damping
-        (evaluated in C++; no Python on the track's own dynamics). Returns the coupled node for the vehicle object.
-        """
-        mbs = self.mbs
-        M, K, D = track.matrices()
-
-        def container(a):
-            c = exu.MatrixContainer()
-            c.SetWithSparseMatrix(a)
-            return c
-
-        q_f, q_c = track.split(track.q)
-        v_f, v_c = track.split(track.q_t)
-        nodes = []
-        for q0, v0 in ((q_f, v_f), (q_c, v_c)):
-            nodes.append(mbs.AddNode(eii.NodeGenericODE2(referenceCoordinates=[0.0] * len(q0),
-                                                         initialCoordinates=list(q0), initialCoordinates_t=list(v0),
-                                                         numberOfODE2Coordinates=len(q0))))
-        self._track_nodes = nodes
-        n = M.shape[0]
-        nothing = exu.MatrixContainer()
-        nothing.SetWithSparseMatrixCSR(n, n, [[0, 0, 0.0]])
-
-        def no_force_jacobian(mbs_, t, item, q, q_t, f_q, f_v):
-            # the object's own stiffness and damping are added by Exudyn; without this function it would
-            # differentiate the object numerically, one column per coordinate (seconds per Jacobian)
-            return nothing
-
-        mbs.AddObject(eii.ObjectGenericODE2(nodeNumbers=nodes, massMatrix=container(M), stiffnessMatrix=container(K),
-                                            dampingMatrix=container(D), jacobianUserFunction=no_force_jacobian,
-                                            visualization=eii.VObjectGenericODE2(show=False)))
+        """The flexible track: one generic node with the rail's v, w and phi at each wheel (the track's coordinates
+        in the vehicle's solver, massless: their equations are the track's loads over the step,
+        :class:`vtsim.engine.track_coupling.TrackCoupling`), part of the vehicle's object. The track's own
+        dynamics are integrated beside Exudyn's step by the coupling. Returns the node for the vehicle object."""
+        X, X_t = track.wheel_motion(track.structure.start + track.x0, velocities=True)
+        track.X = X
+        node = self.mbs.AddNode(eii.NodeGenericODE2(referenceCoordinates=[0.0] * len(X), initialCoordinates=list(X),
+                                                    initialCoordinates_t=list(X_t),
+                                                    numberOfODE2Coordinates=len(X)))
+        self._track_node = node
         self.element.rail_motion = track
-        return [nodes[1]]
-
-    def _shift_track(self):
-        """Move the track window forward by one shift distance: the current state of every coordinate becomes the
-        initial state of the next segment, the track's part shifted (:meth:`TrackCoupling.shift`)."""
-        sd = self.mbs.systemData
-        q = np.array(sd.GetODE2Coordinates(configuration=exu.ConfigurationType.Current))
-        q_t = np.array(sd.GetODE2Coordinates_t(configuration=exu.ConfigurationType.Current))
-        q_tt = np.array(sd.GetODE2Coordinates_tt(configuration=exu.ConfigurationType.Current))
-        tr = self.track
-        i_f, i_c = self._track_index
-        qs, qts, qtts = tr.shift(*(tr.join(v[i_f], v[i_c]) for v in (q, q_t, q_tt)))
-        q[i_f], q[i_c] = tr.split(qs)
-        q_t[i_f], q_t[i_c] = tr.split(qts)
-        q_tt[i_f], q_tt[i_c] = tr.split(qtts)
-        sd.SetODE2Coordinates(list(q), configuration=exu.ConfigurationType.Initial)
-        sd.SetODE2Coordinates_t(list(q_t), configuration=exu.ConfigurationType.Initial)
-        # the next segment starts from these accelerations instead of solving for new ones: a fresh solve resets
-        # the generalised-alpha method's acceleration history and kicks the rail's high modes at every shift
-        # (on the ballasted track with 4 rail elements per bay, 10 % of the wheel load; with 8, loss of contact)
-        sd.SetODE2Coordinates_tt(list(q_tt), configuration=exu.ConfigurationType.Initial)
-        self._evaluated = None
+        return [node]
 
     # ------------------------------------------------------------------------------------------------ state
     def state_from_coordinates(self, q, q_t):
@@ -407,7 +364,7 @@ class VehicleModel:
         nv, nt = 6 * self.n_bodies, self._n_track
         q_all, qt_all = self._evaluated[1], self._evaluated[2]
         if self.track is not None:
-            self.track.set_state(q_all[nv:nv + nt], qt_all[nv:nv + nt])
+            self.track.set_state(t, q_all[nv:nv + nt])
         if self.rotors is not None:
             self._rotor_state = (q_all[nv + nt:], qt_all[nv + nt:])
         q, q_t = q_all[:nv], qt_all[:nv]
@@ -559,7 +516,7 @@ class VehicleModel:
         q_t = np.array(q_t, dtype=float)
         nv, nt = 6 * self.n_bodies, self._n_track
         if self.track is not None:
-            self.track.set_state(q[nv:nv + nt], q_t[nv:nv + nt])
+            self.track.set_state(t, q[nv:nv + nt])
         q, q_t = q[:nv], q_t[:nv]
         position, rotation, velocity, omega = fast_element.state_kernel(q, q_t, self.reference_positions,
                                                                          self.rotation_kinds)
@@ -589,23 +546,11 @@ class VehicleModel:
     #: the contact's penetration (~0.1 mm) and creep velocities (~1 cm/s), large against round-off.
     TRACK_PERTURBATION = {"displacement": 1e-7, "roll": 1e-6, "velocity": 1e-5}
 
-    #: Where the coupling blocks of the flexible track's Jacobian take the wheels: the mean of the blocks with the
-    #: wheels this many time steps ahead of their current positions (at their speed). Modified Newton keeps a
-    #: Jacobian for several steps while the wheels run on along the 0.3 m rail elements; coupling them part-way
-    #: through that time keeps it valid for longer. Measured on the main job's metro car on slab track (0.5 s, one
-    #: process): one position 1.5 steps ahead, 102 Jacobians and 5.67 s of solve; the mean over 0.5, 2.5 and 4.5
-    #: steps, 83 and 4.25 s (0.5, 3 and 6: 83 and 4.60 s; 1, 3 and 5: 118 and 6.26 s; 0, 4, 8 and 12: Newton fails,
-    #: 9976 Jacobians); the wheel loads after the start transient (t > 0.1 s) within 34 N, Y within 141 N, the
-    #: scatter of the Newton tolerance. Earlier, one position: 123 Jacobians at 0 steps, 101 at 1.5, 2491 at 3.
-    TRACK_JACOBIAN_LEADS = (0.5, 2.5, 4.5)
-
     def _track_jacobian(self, jac, position, rotation, velocity, omega, q, f_q, f_v, extra=None):
-        """Sparse Jacobian of the vehicle object with a flexible track: the vehicle's block, and the blocks that
-        couple each wheel to the rail DOFs under it (:meth:`TrackCoupling.jacobian_blocks`), from one-sided
-        differences of the element on the rail offsets (all wheels at once: a wheel's contact loads depend on its
-        own rail only), 5 evaluations."""
-        from scipy import sparse
-
+        """Jacobian of the vehicle object with a flexible track: the vehicle's block, the blocks that couple each
+        wheel to its track coordinates (:meth:`TrackCoupling.jacobian_blocks`, from one-sided differences of the
+        element on the rail offsets, all wheels at once: a wheel's contact loads depend on its own rail only,
+        5 evaluations) and the track's stiffness over the step on its coordinates, ``f_q S^-1``."""
         from vtsim.engine import fast_element as fe
         from vtsim.engine.track_coupling import wheel_loads
 
@@ -614,6 +559,12 @@ class VehicleModel:
         last = el.last
         s_guess = el._s_guess
         nw = el.n_wheels
+        stiffness = tr.condensed_stiffness()
+        rate = tr.step_rate()
+        if rate is not None and abs(f_v / f_q - rate) > 1e-6 * rate:
+            # the track's coordinates take their rates from the track's own method: it must be the solver's
+            raise RuntimeError(f"flexible track: Exudyn's Jacobian factors f_v / f_q = {f_v / f_q:.6g} 1/s differ "
+                               f"from the track integrator's gamma / (h beta) = {rate:.6g} 1/s")
         f0, m0 = wheel_loads(last, position)
         rows = (fe.IRR_DY, fe.IRR_DZ, fe.IRR_ROLL, fe.IRR_VY, fe.IRR_VZ)
         p = self.TRACK_PERTURBATION
@@ -630,33 +581,21 @@ class VehicleModel:
             sens_m[:, :, j] = (m1 - m0) / h
         el.last = last
         el._s_guess = s_guess
-        # the mean of the coupling blocks over the wheels' positions a few steps ahead (TRACK_JACOBIAN_LEADS)
-        speed = last._out[last._layout[1]:last._layout[2]].reshape(7, nw)[fe.WH_SPEED]
-        interps = [tr.interpolation_ahead(lead * self._step * speed) if lead and self._step else None
-                   for lead in self.TRACK_JACOBIAN_LEADS]
-        local, Jwr, Jrw, Jrr = tr.jacobian_blocks(last, position, rotation, q, sens_f, sens_m, f_q, f_v, interps)
-        Jwr, Jrw, Jrr = (J / len(interps) for J in (Jwr, Jrw, Jrr))
-        body = np.tile(el.wheels.body, len(interps))
+        Jwr, Jrw, Jrr = tr.jacobian_blocks(last, position, rotation, q, sens_f, sens_m, f_q, f_v)
         nv = 6 * self.n_bodies
-        n = self._n_object
-        nl = local.shape[1]
+        full = np.zeros((self._n_object, self._n_object))
+        full[:nv, :nv] = jac
+        body = np.asarray(el.wheels.body, dtype=int)
         wr = 6 * body[:, None] + np.arange(6)[None, :]            # (W, 6) wheel body coordinates
-        lr = nv + local                                            # (W, 10)
-        r_i, c_i = np.nonzero(jac)
-        parts_r = [r_i, np.repeat(wr[:, :, None], nl, axis=2).ravel(), np.repeat(lr[:, :, None], 6, axis=2).ravel(),
-                   np.repeat(lr[:, :, None], nl, axis=2).ravel()]
-        parts_c = [c_i, np.repeat(lr[:, None, :], 6, axis=1).ravel(), np.repeat(wr[:, None, :], nl, axis=1).ravel(),
-                   np.repeat(lr[:, None, :], nl, axis=1).ravel()]
-        parts_v = [jac[r_i, c_i], Jwr.ravel(), Jrw.ravel(), Jrr.ravel()]
+        lr = nv + 3 * np.arange(nw)[:, None] + np.arange(3)[None, :]  # (W, 3) the wheel's track coordinates
+        np.add.at(full, (wr[:, :, None], lr[:, None, :]), Jwr)
+        np.add.at(full, (lr[:, :, None], wr[:, None, :]), Jrw)
+        np.add.at(full, (lr[:, :, None], lr[:, None, :]), Jrr)
+        if stiffness is not None:
+            full[nv:nv + 3 * nw, nv:nv + 3 * nw] += f_q * stiffness
         if extra is not None:  # the motor rotors' couplings
-            parts_r.append(extra[0])
-            parts_c.append(extra[1])
-            parts_v.append(extra[2])
-        m = sparse.coo_matrix((np.concatenate(parts_v), (np.concatenate(parts_r), np.concatenate(parts_c))),
-                              shape=(n, n)).tocsr()
-        out = exu.MatrixContainer()
-        out.SetWithSparseMatrix(m)
-        return out
+            np.add.at(full, (extra[0], extra[1]), extra[2])
+        return full
 
     def _jacobian_function(self, mbs, t, item_number, q, q_t, f_q, f_v):
         self.jacobians += 1
@@ -665,10 +604,6 @@ class VehicleModel:
         except KeyboardInterrupt:
             self.interrupted = True
             n = self._n_object
-            if self.track is not None:
-                out = exu.MatrixContainer()
-                out.SetWithSparseMatrixCSR(n, n, [[0, 0, 0.0]])
-                return out
             return np.zeros((n, n))
         except Exception as exc:  # an exception inside Exudyn's callback would lose its message
             self.callback_error = exc
@@ -698,7 +633,7 @@ class VehicleModel:
         return q, q_t
 
     def _object_state(self):
-        """Coordinates and velocities of the vehicle's GenericODE2 object (bodies, then coupled track DOFs)."""
+        """Coordinates and velocities of the vehicle's GenericODE2 object (bodies, track coordinates, rotors)."""
         q, q_t = self._coordinates()
         return q[self._object_index], q_t[self._object_index]
 
@@ -729,6 +664,20 @@ class VehicleModel:
             return "non-finite state in " + ", ".join(bad)
         rates = np.abs(np.asarray(q_t).reshape(self.n_bodies, 6)[:, 3:]).max(axis=1)
         return f"fastest rotating body {self.topology.bodies[int(np.argmax(rates))].name}"
+
+    def _evaluate_at_current(self, t, q=None, q_t=None):
+        """Evaluate the forces at Exudyn's current state unless the last evaluation was at it (an implicit step
+        ends with an evaluation at its converged state); ``q``, ``q_t``: the bodies' part, when already read."""
+        last = self._evaluated
+        if self.track is None and self.rotors is None and q is not None:
+            q_all, q_t_all = q, q_t
+        else:
+            full, full_t = self._coordinates()
+            q_all, q_t_all = full[self._object_index], full_t[self._object_index]
+        same_time = self.track is None or last is None or last[0] == t   # the track's step needs the time too
+        if last is None or not (same_time and last[1].tobytes() == np.asarray(q_all, dtype=float).tobytes()
+                                and last[2].tobytes() == np.asarray(q_t_all, dtype=float).tobytes()):
+            self.generalized_forces(t, q_all, q_t_all)
 
     # ------------------------------------------------------------------------------------------------ run
     def run(self, end_time: float, settings: SolverSettings, progress=None):
@@ -778,8 +727,15 @@ class VehicleModel:
         self.solver_used = {}
 
         track = self.track
-        if track is not None or 6 * self.n_bodies > SPARSE_SOLVER_COORDINATES:
+        if self._n_object > SPARSE_SOLVER_COORDINATES:
             sim.linearSolver.solverType = exu.LinearSolverType.EigenSparse
+        if track is not None:
+            # the track runs the solver's own method beside it (trapezoidal: the generalised-alpha method with
+            # spectral radius 1); its coordinates in the vehicle's solver are massless, so Exudyn cannot solve
+            # for initial accelerations: the vehicle starts in equilibrium (zero), the track from its own
+            track.configure(settings.step, 1.0 if method == "trapezoidal_index2" else settings.spectral_radius,
+                            start_time=float(ti.startTime))
+            ti.generalizedAlpha.computeInitialAccelerations = False
 
         traction = self.loads.traction
 
@@ -787,13 +743,13 @@ class VehicleModel:
             try:
                 if traction is not None:
                     self._step_traction(t)
-                if not sample(t):
-                    return False
-                if track is not None and track.shift_due(float(np.max(self.element._s_guess))):
-                    # the window moves on: this segment ends here and the next starts from the shifted state
-                    state["shift_at"] = t
-                    return False
-                return True
+                if track is not None and t > track.time:
+                    # the track takes the converged step's loads (from an evaluation at the converged state)
+                    self._evaluate_at_current(t)
+                    track.commit(t)
+                    if track.shift_due(float(np.max(self.element._s_guess))):
+                        track.shift()
+                return sample(t)
             except KeyboardInterrupt:
                 self.interrupted = True
                 return False
@@ -826,19 +782,9 @@ class VehicleModel:
                 return False
             # the element's outputs at the end-of-step state (the recorder solves the patch distributions it
             # keeps); an implicit step ends with an evaluation at its converged state, which is read as it is
-            last = self._evaluated
-            if track is None and self.rotors is None:
-                q_all, q_t_all = q, q_t
-            else:
-                full, full_t = self._coordinates()
-                q_all, q_t_all = full[self._object_index], full_t[self._object_index]
-            if last is None or not (last[1].tobytes() == np.asarray(q_all, dtype=float).tobytes()
-                                    and last[2].tobytes() == np.asarray(q_t_all, dtype=float).tobytes()):
-                self.generalized_forces(t, q_all, q_t_all)
+            self._evaluate_at_current(t, q, q_t)
             if track is not None:
-                # the supports' channels need the DOFs the vehicle does not see (sleepers, slabs)
-                i_f = self._track_index[0]
-                self.track_samples.append(track.channels(full[i_f], full_t[i_f]))
+                self.track_samples.append(track.channels())
             if self.energy is not None:
                 self.energy.sample(self, t, q, q_t)
             if recorder is not None:
@@ -865,19 +811,7 @@ class VehicleModel:
         if method in ("rk44", "rk67"):
             exu.config.suppressWarnings = True
         try:
-            while True:
-                state["shift_at"] = None
-                mbs.SolveDynamic(sim, solverType=solver_type)
-                t_shift = state["shift_at"]
-                if t_shift is None or state["status"] != "completed" or self.interrupted:
-                    break
-                remaining = int(round((ti.endTime - t_shift) / settings.step))
-                if remaining < 1:
-                    break
-                self._shift_track()
-                ti.generalizedAlpha.computeInitialAccelerations = False
-                ti.startTime = t_shift
-                ti.numberOfSteps = remaining
+            mbs.SolveDynamic(sim, solverType=solver_type)
         except KeyboardInterrupt:
             self.interrupted = True
         except Exception as exc:  # Exudyn wraps errors from user functions into RuntimeError

@@ -1,23 +1,36 @@
 """Coupling of the wheel–rail element to a flexible track window (:class:`vtsim.track.structure.TrackStructure`).
 
-The track's linear dynamics live in Exudyn as constant sparse matrices (:mod:`vtsim.engine.model`). This module is
-the part that knows both sides, without Exudyn:
+The track is linear: constant sparse mass, stiffness and damping matrices. This module integrates it and couples it
+to the vehicle, without Exudyn:
 
-* the window: a stretch of track fixed in space while the vehicle runs through one shift distance ``P`` (a whole
-  number of structural periods); then the track state is shifted back by ``P``
-  (:meth:`TrackStructure.shift`), the window moves forward by ``P`` and the run goes on. The structure is periodic
-  with ``P``, so the shifted state is the same physical state; what enters at the front starts at rest (its
-  distance ahead of the leading wheel is chosen so that the rail there has not yet moved);
+* **the track's own time integration**: the generalised-alpha method in the form that Exudyn's implicit solver uses
+  for the vehicle (Arnold and Brüls, "Convergence of the generalized-alpha scheme for constrained mechanical
+  systems", Multibody System Dynamics 18, 2007, eqs. 8-10; Chung and Hulbert 1993 for the parameters from the
+  spectral radius), with the same step and spectral radius, equilibrium at the end of each step. Its iteration
+  matrix ``A = M (1 - alpha_m) / (1 - alpha_f) + h gamma C + h^2 beta K`` is constant: it is factorised once
+  (per step size) and each step costs one back substitution.
+* **condensation on the wheels**: within a step the track's response to the wheel loads is linear, so the rail's
+  lateral and vertical displacement and roll at each wheel are ``X = x0 + S g`` (the motion predicted without this
+  step's loads, plus the track's compliance over the step ``S = h^2 beta N A^-1 N^T`` times the loads ``g`` on the
+  rails; :func:`vtsim.track.rail_kernels.condensed_rail_kernel`). These ``3 W`` values are the only track
+  coordinates the vehicle's solver sees: massless coordinates whose equation is ``g(vehicle, X) - S^-1 (X - x0) = 0``
+  (the wheel loads balance the track's resistance over the step). So the vehicle's Newton iteration solves the
+  contact and the track together, its matrix stays the size of the vehicle plus three coordinates a wheel, and the
+  coupling does not move through a factorised matrix as the wheels roll on: before, the window's rail DOFs under
+  the wheels were coordinates of the vehicle's solver, and the wheels' passage along the rail elements made its
+  Jacobian stale within a few steps.
+* **after each step** (:meth:`TrackCoupling.commit`) the track takes the converged loads: its nodal loads are the
+  consistent loads ``N^T g`` at the wheels' positions (the lateral and vertical force and the moment about the rail
+  axis of the contact forces at their contact points).
+* **the window**: a stretch of track fixed in space while the vehicle runs through one shift distance ``P`` (a whole
+  number of structural periods); then the track state is shifted back by ``P`` (:meth:`TrackStructure.shift`) and
+  the window moves forward by ``P``. The structure is periodic with ``P``, so the shifted state is the same
+  physical state, and the factorised matrix stays valid; what enters at the front starts at rest (its distance
+  ahead of the leading wheel is chosen so that the rail there has not yet moved). The vehicle's solver is not
+  stopped for it: its track coordinates are the rail's motion at the wheels, wherever the window is.
 * the coupled degrees of freedom: the rail DOFs of the beam elements that a wheel can occupy during one shift
-  distance. Only these are handed to the Python force function of the vehicle (each coordinate passed through
-  Exudyn's Python interface costs about 0.15 us three times an evaluation; the other DOFs stay in C++);
-* the rail motion at each wheel (:meth:`add_offsets`): lateral and vertical displacement of the rail head, their
-  slopes along the track, the rail's roll and the velocity of its material, from the beam shape functions; the
-  element adds them to the rail offsets of the irregularities, so contact geometry, approach rate and creepages
-  see the moving rail;
-* the contact forces on the rails (:meth:`rail_loads`): equal and opposite to the wheels', applied at each wheel's
-  track position as consistent nodal loads of the lateral and vertical force and of the moment about the rail axis;
-* the coupling blocks of the implicit solver's Jacobian (:meth:`jacobian_blocks`).
+  distance; ``A^-1`` is kept as a dense matrix on them.
+* the coupling blocks of the vehicle solver's Jacobian (:meth:`TrackCoupling.jacobian_blocks`).
 """
 from __future__ import annotations
 
@@ -26,9 +39,11 @@ import numpy as np
 from vtsim._jit import kernel
 from vtsim.engine.fast_element import (IRR_DY, IRR_DZ, IRR_ROLL, IRR_SLOPE_Y, IRR_SLOPE_Z, IRR_VY, IRR_VZ,
                                        N_IRR, V_CP_POSITION, V_FORCE_GLOBAL, WH_DY, WH_DZ)
-from vtsim.track.rail_kernels import rail_motion_kernel
+from vtsim.engine.track_integrator import TrackIntegrator
+from vtsim.track.rail_kernels import compliance_kernel, condensed_rail_kernel
 
-#: Rows of the element's rail offsets that :func:`vtsim.track.rail_kernels.rail_motion_kernel` adds to (its order).
+#: Rows of the element's rail offsets that :func:`vtsim.track.rail_kernels.condensed_rail_kernel` adds to (its
+#: order).
 _MOTION_ROWS = np.array([IRR_DY, IRR_DZ, IRR_SLOPE_Y, IRR_SLOPE_Z, IRR_ROLL, IRR_VY, IRR_VZ], dtype=np.int64)
 
 
@@ -37,7 +52,7 @@ class TrackWindowError(RuntimeError):
 
 
 class TrackCoupling:
-    """A flexible track window under one vehicle.
+    """A flexible track window under one vehicle, integrated in time beside it.
 
     Parameters
     ----------
@@ -51,6 +66,14 @@ class TrackCoupling:
         Height of each wheel's reference point above its rail head at contact (the element's nominal height).
     shift_distance : float, m
         Distance the window moves at a shift: a whole number of the structure's periods.
+
+    Attributes
+    ----------
+    q, q_t, q_tt : ndarray (n_dof,)
+        The track's state at the end of the last step (structure order): displacements (m, rad), velocities,
+        accelerations.
+    n_coordinates : int
+        Coordinates the vehicle's solver holds for the track: the rail's v, w, phi at each wheel.
     """
 
     def __init__(self, structure, wheel_side, wheel_s, nominal_height, shift_distance: float):
@@ -79,113 +102,146 @@ class TrackCoupling:
             d, _, _ = structure.rail_interpolation(xs, np.full(xs.shape, self.rail[w]))
             dofs.append(d.ravel())
         coupled = np.unique(np.concatenate(dofs))
-        mask = np.zeros(structure.n_dof, dtype=bool)
-        mask[coupled] = True
         self.coupled = coupled
-        self.free = np.flatnonzero(~mask)
-        self._is_coupled = mask
-        #: Exudyn's track coordinates: the free DOFs, then the coupled ones (``order[i]`` = structure DOF of
-        #: coordinate i).
-        self.order = np.concatenate([self.free, self.coupled])
         self.n_coupled = len(coupled)
-        self.n_free = len(self.free)
-        # position of each structure DOF among the coupled coordinates (-1: free)
+        # position of each structure DOF among the coupled ones (-1: not reachable by a wheel)
         self._local = np.full(structure.n_dof, -1, dtype=np.int64)
         self._local[coupled] = np.arange(len(coupled))
-        self.q = np.zeros(structure.n_dof)      # the structure's state (coupled DOFs: as of the last evaluation)
-        self.q_t = np.zeros(structure.n_dof)
-        self._q_c = self.q[coupled]             # the coupled coordinates of the current evaluation (Exudyn order)
-        self._q_t_c = self.q_t[coupled]
-        self._interp = None
+        self.integrator = TrackIntegrator(structure, coupled)
+        self.q, self.q_t, self.q_tt = self.integrator.q, self.integrator.q_t, self.integrator.q_tt
         nw = len(s0)
+        self.n_wheels = nw
+        self.n_coordinates = 3 * nw
+        #: the vehicle solver's track coordinates of the current evaluation (v, w, phi at each wheel)
+        self.X = np.zeros(3 * nw)
+        self._t = 0.0                           # time of the current evaluation
+        self._h = 0.0                           # its step
+        self._interp = None
         self._dofs = np.zeros((nw, 10), dtype=np.int64)
         self._N = np.zeros((nw, 3, 10))
         self._dN = np.zeros((nw, 3, 10))
+        self._no_compliance = np.zeros((3 * nw, 3 * nw))
+        self._S_inv = None
+        self._step_inputs = None
+        self._x0 = np.zeros(3 * nw)
+        self._g = np.zeros(3 * nw)
+        self._g_elem = np.zeros(3 * nw)
         self.shifts = 0
 
-    # ----------------------------------------------------------------------------------------- matrices
-    def matrices(self):
-        """Mass, stiffness and damping in Exudyn's coordinate order (free, then coupled), scipy CSR."""
-        o = self.order
-        s = self.structure
-        return tuple(m.tocsr()[o][:, o].tocsr() for m in (s.mass, s.stiffness, s.damping))
-
-    def split(self, q_structure):
-        """A structure-ordered vector as (free, coupled) parts in Exudyn's order."""
-        q = np.asarray(q_structure, dtype=float)
-        return q[self.free], q[self.coupled]
-
-    def join(self, q_free, q_coupled):
-        """The structure-ordered vector of Exudyn's (free, coupled) parts."""
-        q = np.empty(self.structure.n_dof)
-        q[self.free] = q_free
-        q[self.coupled] = q_coupled
-        return q
-
     # ----------------------------------------------------------------------------------------- state
-    def set_state(self, q_coupled, q_t_coupled):
-        """The coupled coordinates of the current evaluation (Exudyn order); kept as given (not copied), the
-        structure-ordered ``q``, ``q_t`` are updated by :meth:`sync_state`."""
-        self._q_c = np.ascontiguousarray(q_coupled, dtype=float)
-        self._q_t_c = np.ascontiguousarray(q_t_coupled, dtype=float)
+    def set_structure_state(self, q_structure, q_t_structure, q_tt_structure=None):
+        """Set the whole state (structure order): displacements (m, rad), velocities and accelerations (zero when
+        not given); the track coordinates ``X`` follow at the wheels' last positions."""
+        self.integrator.set_state(q_structure, q_t_structure, q_tt_structure)
+        self._step_inputs = None
 
-    def set_structure_state(self, q_structure, q_t_structure):
-        """Set the whole state (structure order): displacements (m, rad) and velocities."""
-        self.q[:] = q_structure
-        self.q_t[:] = q_t_structure
-        self.set_state(self.q[self.coupled], self.q_t[self.coupled])
+    def wheel_motion(self, s, velocities=False):
+        """The rail's v (m), w (m) and phi (rad) at the wheels at track positions ``s`` (m) from the track's state,
+        flat (3 W,) in the order of :attr:`X`; with ``velocities`` also their rates."""
+        x = np.asarray(s, dtype=float) - self.structure.start
+        dofs, N, _ = self.structure.rail_interpolation(x, self.rail)
+        X = np.einsum("wrj,wj->wr", N, self.q[dofs]).ravel()
+        if not velocities:
+            return X
+        return X, np.einsum("wrj,wj->wr", N, self.q_t[dofs]).ravel()
 
-    def sync_state(self, q_free=None, q_t_free=None):
-        """Bring the structure-ordered state ``q``, ``q_t`` up to date: the coupled part from the last
-        :meth:`set_state`, the free part from ``q_free``, ``q_t_free`` (Exudyn order) when given."""
-        self.q[self.coupled] = self._q_c
-        self.q_t[self.coupled] = self._q_t_c
-        if q_free is not None:
-            self.q[self.free] = q_free
-            self.q_t[self.free] = q_t_free
+    def set_state(self, t, X):
+        """Time (s) and track coordinates (the rail's v, w, phi at each wheel, (3 W,)) of the current evaluation;
+        kept as given (not copied)."""
+        self._t = float(t)
+        self.X = np.ascontiguousarray(X, dtype=float)
 
     def shift_due(self, s_lead: float) -> bool:
         """True when the leading wheel has run one shift distance through the window."""
         return s_lead - self.structure.start >= self.x0[self.lead] + self.shift_distance
 
-    def shift(self, *states):
-        """Move the window forward by one shift distance; returns the given state vectors (structure order:
-        displacements, velocities, accelerations) shifted with it."""
-        s = self.structure
-        shifted = tuple(s.shift(v, self.shift_periods) for v in states)
-        s.start += self.shift_distance
+    def shift(self):
+        """Move the window forward by one shift distance, the track's state with it."""
+        self.integrator.shift(self.shift_periods)
+        self.structure.start += self.shift_distance
+        self._step_inputs = None
         self.shifts += 1
-        return shifted
+
+    # ----------------------------------------------------------------------------------------- integration
+    def configure(self, step: float, spectral_radius: float, start_time: float = 0.0):
+        """Integrate with the generalised-alpha method of this spectral radius at this step (s), from
+        ``start_time`` (s): the vehicle's solver's method and step (:class:`TrackIntegrator`)."""
+        self.integrator.configure(step, spectral_radius, start_time)
+        self._step_inputs = None
+
+    @property
+    def time(self) -> float:
+        """Time of the track's state (end of the last step), s."""
+        return self.integrator.time
+
+    def step_rate(self):
+        """``gamma / (h beta)`` (1/s) of the current evaluation's step (None without a step)."""
+        return self.integrator.rate(self._h) if self._S_inv is not None else None
+
+    def commit(self, t):
+        """End the step at time ``t`` (s): the track takes the loads that go with the converged coordinates
+        (those of the last evaluation, which must be at ``t``) and moves to the end of the step."""
+        it = self.integrator
+        if it.method is None or float(t) - it.time <= 1e-12 * it.step:
+            return
+        if abs(self._t - float(t)) > 1e-9 * it.step:
+            raise RuntimeError(f"track: the last evaluation was at t = {self._t} s, not at the end of the step "
+                               f"t = {t} s")
+        it.commit(t, self._g, self._dofs, self._N)
+        self._step_inputs = None
 
     # ----------------------------------------------------------------------------------------- element side
-    def _interpolation(self, s, irr=None):
-        """Element, shape functions and (into ``irr``, when given) the rail motion at the wheels at track positions
-        ``s`` (m), in one compiled call; kept in ``_interp`` for the loads, the Jacobian and the channels."""
+    def _interpolation(self, s, irr):
+        """Elements, shape functions, compliance over the step and rail motion at the wheels at track positions
+        ``s`` (m), into ``irr``, in one compiled call; kept for the loads, the Jacobian and the channels."""
         s_ = self.structure
-        s = np.asarray(s, dtype=float)
-        x = s - s_.start
-        lo, hi = x.min(), x.max()
-        if lo < 0 or hi > s_.length:
+        x = np.asarray(s, dtype=float) - s_.start
+        if x.min() < 0.0 or x.max() > s_.length:
             w = int(np.argmax((x < 0) | (x > s_.length)))
             raise TrackWindowError(f"wheel {w} at s = {s[w]:.2f} m is outside the flexible track window "
                                    f"[{s_.start:.2f}, {s_.start + s_.length:.2f}] m")
-        out = irr if irr is not None else self._no_irr()
-        bad = rail_motion_kernel(x, self.rail, s_.node_spacing, s_.n_nodes, s_.head_height, self.nominal_height,
-                                 self._q_c, self._q_t_c,
-                                 self._local, _MOTION_ROWS, out, self._dofs, self._N, self._dN)
+        h = self._t - self.integrator.time
+        step = self._step_inputs
+        if step is None or step[0] != h:
+            step = self._step_inputs = self._prepare_step(h, x)
+        _, q0c, v0c, S_inv, dS, c = step
+        bad = condensed_rail_kernel(x, self.rail, s_.node_spacing, s_.n_nodes, s_.head_height, self.nominal_height,
+                                    self.X, q0c, v0c, S_inv, dS, c, self._local, _MOTION_ROWS, irr, self._dofs,
+                                    self._N, self._dN, self._x0, self._g)
         if bad >= 0:
-            raise TrackWindowError(f"wheel {bad} at s = {s[bad]:.2f} m ran beyond the coupled part of the track "
-                                   "window (did the vehicle run backwards or much faster than its wheels?)")
-        self._interp = (s.copy(), self._dofs.copy(), self._N.copy(), self._dN.copy())
-        return self._interp[1:]
+            raise self._beyond(bad, s)
+        self._S_inv = S_inv if c > 0.0 else None
+        self._h = h
+        self._interp = x + s_.start
 
-    def _no_irr(self):
-        return np.zeros((N_IRR, len(self.side)))
+    def _prepare_step(self, h, x):
+        """What the evaluations of a step of size ``h`` share: the predicted rail motion on the coupled DOFs, the
+        compliance at the wheels' positions ``x`` (m, in the window) of its first evaluation (the iterations move
+        them by far less than a micrometre) and the rate ``gamma / (h beta)``; without a step (``h = 0``) the state
+        at the end of the last one."""
+        it = self.integrator
+        if it.method is None or h <= 1e-12 * it.step:
+            return (h, np.ascontiguousarray(self.q[self.coupled]), np.ascontiguousarray(self.q_t[self.coupled]),
+                    self._no_compliance, self._no_compliance, 0.0)
+        p = it.predict(h)
+        s_ = self.structure
+        nw = self.n_wheels
+        S, dS = np.zeros((3 * nw, 3 * nw)), np.zeros((3 * nw, 3 * nw))
+        bad = compliance_kernel(x, self.rail, s_.node_spacing, s_.n_nodes, self._local, p["ainv"],
+                                h * h * it.method[2], self._dofs, self._N, self._dN, S, dS)
+        if bad >= 0:
+            raise self._beyond(bad, x + s_.start)
+        return (h, p["q0c"], p["v0c"], _inverse(S), dS, it.rate(h))
+
+    @staticmethod
+    def _beyond(w, s):
+        return TrackWindowError(f"wheel {w} at s = {s[w]:.2f} m ran beyond the coupled part of the track window "
+                                "(did the vehicle run backwards or much faster than its wheels?)")
 
     def add_offsets(self, s, irr):
         """Add the elastic motion of the rail under each wheel to the element's rail offsets ``irr`` (7, W): lateral
         and vertical offset (the lateral one with the roll's arm to the wheel's centre), their slopes, the roll and
-        the velocities of the rail material (:func:`vtsim.track.rail_kernels.rail_motion_kernel`)."""
+        the velocities of the rail material (:func:`vtsim.track.rail_kernels.condensed_rail_kernel`)."""
         self._interpolation(s, irr)
         return irr
 
@@ -197,71 +253,62 @@ class TrackCoupling:
         vec = out[o_vec:o_st].reshape(5, nw, -1, 3)
         cp = vec[V_CP_POSITION]                       # pair coordinates, relative to the wheel centre
         # track axes: the pair's y is mirrored for a right wheel; dy is already in track axes
-        # the wheel's dy is relative to the rolled rail (it holds the roll's arm, see rail_motion_kernel); the contact
-        # positions are in track axes
+        # the wheel's dy is relative to the rolled rail (it holds the roll's arm, see condensed_rail_kernel); the
+        # contact positions are in track axes
         arm_y = self.side[:, None] * cp[:, :, 1] + (wh[WH_DY] - (self.nominal_height + self.structure.head_height)
                                                     * self._rail_roll())[:, None]
         arm_z = cp[:, :, 2] + (wh[WH_DZ] + self.nominal_height)[:, None] + self.structure.head_height
         return arm_y, arm_z, vec[V_FORCE_GLOBAL]
 
     def rail_loads(self, last):
-        """Generalised forces of the contact forces on the coupled rail DOFs (Exudyn order), N and N m: each wheel's
-        force on its rail (lateral, vertical, and the moment about the rail axis of the contact forces at their
-        contact points) as consistent nodal loads (:func:`_rail_loads_kernel`)."""
-        _, dofs, N, _ = self._interp
+        """The equations of the track coordinates (3 W,), N and N m: the loads of the wheels on the rails (each
+        wheel's lateral and vertical force and the moment about the rail axis of its contact forces at their
+        contact points, :func:`_rail_loads_kernel`) less the loads ``S^-1 (X - x0)`` the track takes over the step
+        for the coordinates as they are. Zero at the converged step."""
         o_fm, o_wh, o_rot, o_sc, o_vec, o_st, end = last._layout
-        f = np.zeros(self.n_coupled)
         _rail_loads_kernel(last._out, o_wh, o_rot, o_vec, o_st, self.side, self.nominal_height,
-                           self.structure.head_height, self._rail_roll(), N, dofs, self._local, f)
-        return f
+                           self.structure.head_height, self._rail_roll(), self._g_elem)
+        return self._g_elem - self._g
 
     def _rail_roll(self):
-        """Roll of the rail under each wheel (rad) at the last interpolation."""
-        _, dofs, N, _ = self._interp
-        k = self._local[dofs]
-        q = np.where(k >= 0, self._q_c[np.maximum(k, 0)], 0.0)
-        return np.einsum("wj,wj->w", N[:, 2], q)
+        """Roll of the rail under each wheel (rad) of the current evaluation."""
+        return self.X[2::3]
 
     # ----------------------------------------------------------------------------------------- Jacobian
-    def interpolation_ahead(self, lead):
-        """Elements and shape functions (``dofs``, ``N``) at the wheels moved ``lead`` (W,) m along the track from
-        their positions of the last evaluation; None where that leaves the coupled DOFs (the caller keeps the
-        current ones)."""
-        s_ = self.structure
-        s = self._interp[0] + np.asarray(lead, dtype=float)
-        x = np.clip(s - s_.start, 0.0, s_.length)
+    def condensed_stiffness(self):
+        """``S^-1`` (3 W, 3 W) at the last evaluation: the track's stiffness over the step at the wheels, N/m, N,
+        N m/rad (None without a step)."""
+        return self._S_inv
+
+    def offset_map(self):
+        """Per wheel, how the perturbed offset rows depend on the wheel's track coordinates (v, w, phi): (W, 3, 3)
+        for the displacements (head lateral with the roll's arm to the wheel, vertical, roll), and the velocity rows
+        (head lateral, vertical), as in :func:`vtsim.track.rail_kernels.condensed_rail_kernel`."""
         nw = len(self.side)
-        dofs = np.zeros((nw, 10), dtype=np.int64)
-        N = np.zeros((nw, 3, 10))
-        dN = np.zeros((nw, 3, 10))
-        bad = rail_motion_kernel(x, self.rail, s_.node_spacing, s_.n_nodes, s_.head_height, self.nominal_height,
-                                 self._q_c, self._q_t_c,
-                                 self._local, _MOTION_ROWS, self._no_irr(), dofs, N, dN)
-        return None if bad >= 0 else (dofs, N)
-
-    def offset_map(self, interp=None):
-        """Per wheel, how the perturbed offset rows depend on the coupled rail DOFs: (W, 3, 10) for the
-        displacements (head lateral, vertical, roll) and the same rows of velocity (head lateral, vertical);
-        at the wheels' positions, or from ``interp = (dofs, N)``."""
-        dofs, N = interp if interp is not None else self._interp[1:3]
         h = self.structure.head_height
-        B = np.empty(N.shape)
-        B[:, 0] = N[:, 0] - (h + self.nominal_height[:, None]) * N[:, 2]   # as in add_offsets
-        B[:, 1] = N[:, 1]
-        B[:, 2] = N[:, 2]
-        return dofs, B
+        B = np.zeros((nw, 3, 3))
+        B[:, 0, 0] = 1.0
+        B[:, 0, 2] = -(h + self.nominal_height)
+        B[:, 1, 1] = 1.0
+        B[:, 2, 2] = 1.0
+        Bv = np.zeros((nw, 2, 3))
+        Bv[:, 0, 0] = 1.0
+        Bv[:, 0, 2] = -h
+        Bv[:, 1, 1] = 1.0
+        return B, Bv
 
-    def jacobian_blocks(self, last, position, rotation, q_bodies, sens_f, sens_m, f_q: float, f_v: float,
-                        interps=(None,)):
+    def jacobian_blocks(self, last, position, rotation, q_bodies, sens_f, sens_m, f_q: float, f_v: float):
         """Coupling blocks of the Jacobian of the left-hand side, ``-(f_q dQ/dq + f_v dQ/dq_t)``.
 
         Each wheel's contact loads depend on the motion of its rail relative to the wheel: the offsets
         ``r = (head lateral, vertical, roll)`` of the rail and the velocity ``u = (lateral, vertical)`` of its
         material. ``sens_f`` and ``sens_m`` are the derivatives of the wheel's total contact force and of its moment
         about the body's centre (global) with respect to ``(r, u)``, from differences of the element (the caller's).
-        The rail DOFs move ``r`` and ``u`` through the beam shape functions; the wheel's body moves them the other
-        way (a wheel displaced by d sees its rail displaced by -d). The loads on the rail are minus the wheel's,
-        as consistent nodal loads with the contact's arms about the rail axis (their change is left out).
+        The track coordinates ``X`` move ``r`` directly and ``u`` through the method's rate ``gamma / (h beta)``
+        (whose product with ``f_q`` is ``f_v``); the wheel's body moves them the other way (a wheel displaced by d
+        sees its rail displaced by -d). The loads on the rail are minus the wheel's, with the contact's arms about
+        the rail axis (their change is left out). The track's own term, ``f_q S^-1`` on the coordinates, is the
+        caller's (:meth:`condensed_stiffness`).
 
         Parameters
         ----------
@@ -272,17 +319,12 @@ class TrackCoupling:
             The bodies' coordinates (rotation vectors for the right Jacobian of the rotation coordinates).
         sens_f, sens_m : ndarray, (W, 3, 5)
         f_q, f_v : float
-        interps : sequence of (dofs, N) or None
-            The rail elements and shape functions to couple with, one set of blocks each (None: at the wheels'
-            positions); see :meth:`interpolation_ahead`. What does not depend on them (the wheel side) is computed
-            once.
 
         Returns
         -------
-        local : (L W, 10) coupled-local rail DOFs of each wheel, the L sets of ``interps`` one after the other
-        J_wr : (L W, 6, 10) wheel body rows x rail columns
-        J_rw : (L W, 10, 6) rail rows x wheel body columns
-        J_rr : (L W, 10, 10)
+        J_wr : (W, 6, 3) wheel body rows x the wheel's track coordinates
+        J_rw : (W, 3, 6) track coordinate rows x wheel body columns
+        J_rr : (W, 3, 3)
         """
         out, layout = last._out, last._layout
         nw = len(self.side)
@@ -318,27 +360,21 @@ class TrackCoupling:
         # a wheel's motion is its rail's opposite: dF/dq_wheel = -S C; the force's part, before the rail's H^T
         SC = np.einsum("wgr,wrk->wgk", sens_f[:, :, :3], C)               # (W, 3, 6)
         SD = np.einsum("wgr,wrk->wgk", sens_f[:, :, 3:], D)
-        blocks = []
-        for interp in interps:
-            dofs, B = self.offset_map(interp)
-            # the velocity rows: the rail head's material velocity (lateral v - h phi, vertical w)
-            Bv = B[:, :2].copy()
-            Bv[:, 0] = B[:, 0] + self.nominal_height[:, None] * B[:, 2]
-            N = interp[1] if interp is not None else self._interp[2]
-            H = np.empty((nw, 2, N.shape[2]))
-            H[:, 0] = N[:, 0] - az[:, None] * N[:, 2]
-            H[:, 1] = N[:, 1] + ay[:, None] * N[:, 2]
-            # rail DOFs -> (r, u)
-            Jwr = -(f_q * np.einsum("wcr,wrj->wcj", S_gen[:, :, :3], B)
-                    + f_v * np.einsum("wcr,wrj->wcj", S_gen[:, :, 3:], Bv))
-            # rail loads: Q_r = H^T (y, z of the force on the rail) = -H^T Tyz^T F_wheel
-            HT = np.einsum("wci,wgc->wig", H, Tyz)                        # (W, 10, 3): H^T Tyz^T
-            dQr_dq = -np.einsum("wig,wgr,wrj->wij", HT, sens_f[:, :, :3], B)
-            dQr_dqt = -np.einsum("wig,wgr,wrj->wij", HT, sens_f[:, :, 3:], Bv)
-            Jrr = -(f_q * dQr_dq + f_v * dQr_dqt)
-            Jrw = -(f_q * np.einsum("wig,wgk->wik", HT, SC) + f_v * np.einsum("wig,wgk->wik", HT, SD))
-            blocks.append((self._local[dofs], Jwr, Jrw, Jrr))
-        return tuple(np.concatenate([blk[i] for blk in blocks]) for i in range(4))
+        B, Bv = self.offset_map()
+        # the loads on the rail (Fy, Fz, Mx) = H^T (y, z of the force on the rail)
+        H = np.zeros((nw, 2, 3))
+        H[:, 0, 0] = 1.0
+        H[:, 0, 2] = -az
+        H[:, 1, 1] = 1.0
+        H[:, 1, 2] = ay
+        Jwr = -(f_q * np.einsum("wcr,wrj->wcj", S_gen[:, :, :3], B)
+                + f_v * np.einsum("wcr,wrj->wcj", S_gen[:, :, 3:], Bv))
+        HT = np.einsum("wci,wgc->wig", H, Tyz)                            # (W, 3, 3): H^T Tyz^T
+        dQr_dq = -np.einsum("wig,wgr,wrj->wij", HT, sens_f[:, :, :3], B)
+        dQr_dqt = -np.einsum("wig,wgr,wrj->wij", HT, sens_f[:, :, 3:], Bv)
+        Jrr = -(f_q * dQr_dq + f_v * dQr_dqt)
+        Jrw = -(f_q * np.einsum("wig,wgk->wik", HT, SC) + f_v * np.einsum("wig,wgk->wik", HT, SD))
+        return Jwr, Jrw, Jrr
 
     @staticmethod
     def _centre_arm(last, position, body):
@@ -368,12 +404,15 @@ class TrackCoupling:
         p = np.sum(vec[V_POSITION_GLOBAL] * weight[:, :, None], axis=1) / weight.sum(axis=1)[:, None]
         return p - position[body]
 
-    def channels(self, q_free=None, q_t_free=None):
-        """Track channels under each wheel at the current state (see ``TrackStructure.channels``); the supports'
-        channels need the free DOFs too (``q_free``, ``q_t_free``, Exudyn order)."""
-        self.sync_state(q_free, q_t_free)
-        s, dofs, N, dN = self._interp
-        return self.structure.channels(self.q, self.q_t, s - self.structure.start, self.rail)
+    def channels(self):
+        """Track channels under each wheel at the end of the last step, one row each
+        (``TrackStructure.channel_values``, rows ``structure.channel_names()``)."""
+        return self.structure.channel_values(self.q, self.q_t, self._interp - self.structure.start, self.rail)
+
+    def window_positions(self):
+        """Positions of the wheels relative to the window start at the last evaluation, m."""
+        return self._interp - self.structure.start
+
 
 
 def _right_jacobians(theta):
@@ -409,17 +448,16 @@ def wheel_loads(last, position):
 
 
 @kernel
-def _rail_loads_kernel(out, o_wh, o_rot, o_vec, o_st, side, nominal_height, head_height, rail_roll, N, dofs, local,
-                       f):
-    """Consistent nodal loads of the contact forces on the rails, added to ``f`` (coupled DOFs).
+def _rail_loads_kernel(out, o_wh, o_rot, o_vec, o_st, side, nominal_height, head_height, rail_roll, g):
+    """The loads of the wheels on the rails, per wheel (Fy, Fz, Mx about the rail's beam axis; N, N m), into ``g``
+    (3 W,).
 
     From the element's flat output (:func:`vtsim.engine.fast_element.output_layout`): per wheel the force of the
     wheel on its rail in track axes (minus the contact forces, turned by the wheel's track axes), its lateral and
     vertical sums and its moment about the rail's beam axis, with each contact's arms (lateral: the contact's
     track-axis y, mirrored for a right wheel, plus the wheel's lateral offset from the rail's beam axis, which is the
     element's offset relative to the rolled rail less the roll's arm ``(nominal height + head height) rail_roll``;
-    vertical: the contact's height above the beam axis); then ``N.T @ (Fy, Fz, Mx)`` at the element's DOFs
-    (``local`` maps them to ``f``).
+    vertical: the contact's height above the beam axis). Their consistent nodal loads are ``N^T g``.
     """
     nw = side.shape[0]
     m = (o_st - o_vec) // (15 * nw)                                 # contact slots per wheel
@@ -441,7 +479,12 @@ def _rail_loads_kernel(out, o_wh, o_rot, o_vec, o_st, side, nominal_height, head
             fy_sum += fy
             fz_sum += fz
             mx += arm_y * fz - arm_z * fy
-        for j in range(10):
-            k = local[dofs[w, j]]
-            if k >= 0:
-                f[k] += N[w, 0, j] * fy_sum + N[w, 1, j] * fz_sum + N[w, 2, j] * mx
+        g[3 * w] = fy_sum
+        g[3 * w + 1] = fz_sum
+        g[3 * w + 2] = mx
+
+
+@kernel
+def _inverse(S):
+    """The inverse of the compliance matrix (small, symmetric positive definite)."""
+    return np.linalg.inv(S)

@@ -103,7 +103,7 @@ import numpy as np
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
-from vtsim.track.rail_kernels import beam_shape
+from vtsim.track.rail_kernels import CHANNEL_ROWS, beam_shape, track_channels_kernel
 
 __all__ = ["TrackStructure", "build_structure", "beam_element_matrices", "RAIL_CENTRE_OFFSET"]
 
@@ -276,6 +276,7 @@ class TrackStructure:
     _foundation: _Linear = field(default=None, repr=False)
     _pad_values: tuple = field(default=(), repr=False)  # kz, cz, ky, cy
     _foundation_values: tuple = field(default=(), repr=False)  # k, c, force factor (N per unit of k d)
+    _channel_args: tuple = field(default=None, repr=False)
 
     # --- sizes ---
 
@@ -418,37 +419,38 @@ class TrackStructure:
             seat, or for slab track the mortar pressure under the rail seat times the tributary area of one
             fastener, ``spacing x width / 2``), and for slab track ``mortar_pressure`` (Pa, compression positive).
         """
-        q = np.asarray(q, dtype=float)
-        q_t = np.asarray(q_t, dtype=float)
+        q = np.ascontiguousarray(q, dtype=float)
+        q_t = np.ascontiguousarray(q_t, dtype=float)
         x = np.atleast_1d(np.asarray(x_wheels, dtype=float))
-        r = np.broadcast_to(np.atleast_1d(np.asarray(rail_of_wheel)), x.shape).astype(np.int64)
-        dofs, N, _ = self.rail_interpolation(x, r)
-        u = np.einsum("pia,pa->pi", N, q[dofs])
-        u_t = np.einsum("pia,pa->pi", N, q_t[dofs])
-        k = self.nearest_support(x)
-        kz, cz, ky, cy = self._pad_values
-        dv, dv_t = self._pad_vertical(q, k, r), self._pad_vertical(q_t, k, r)
-        dl, dl_t = self._pad_lateral(q, k, r), self._pad_lateral(q_t, k, r)
-        seat = self._seat_vertical(q, k, r)
-        kf, cf, factor = self._foundation_values
-        df, df_t = self._foundation(q, k, r), self._foundation(q_t, k, r)
-        foundation = -(kf * df + cf * df_t)
-        out = {
-            "rail_vertical": u[:, 1],
-            "rail_lateral": u[:, 0],
-            "rail_head_lateral": u[:, 0] - self.head_height * u[:, 2],
-            "rail_roll": u[:, 2],
-            "rail_vertical_velocity": u_t[:, 1],
-            "rail_lateral_velocity": u_t[:, 0],
-            "support_position": self.x_supports[k],
-            "support_force_vertical": -(kz * dv + cz * dv_t),
-            "support_force_lateral": -(ky * dl + cy * dl_t),
-            ("sleeper_vertical" if self.kind == "ballasted" else "slab_vertical"): seat,
-            "foundation_force_vertical": foundation * factor,
-        }
-        if self.kind == "slab":
-            out["mortar_pressure"] = foundation
-        return out
+        r = np.ascontiguousarray(np.broadcast_to(np.atleast_1d(np.asarray(rail_of_wheel)), x.shape), dtype=np.int64)
+        tol = 1e-9 * max(self.length, 1.0)
+        if not (np.all(np.isfinite(x)) and np.all(x >= -tol) and np.all(x <= self.length + tol)):
+            self.rail_interpolation(x, r)       # raises with the positions outside the window
+        if np.any((r != 0) & (r != 1)):
+            raise ValueError(f"rail = {np.unique(r).tolist()}: 0 (left) or 1 (right)")
+        return dict(zip(self.channel_names(), self.channel_values(q, q_t, x, r)))
+
+    def channel_names(self) -> list:
+        """Names of the rows of :meth:`channel_values` (the keys of :meth:`channels`)."""
+        names = list(CHANNEL_ROWS)
+        names[names.index("seat_vertical")] = "sleeper_vertical" if self.kind == "ballasted" else "slab_vertical"
+        names[names.index("foundation_pressure")] = "mortar_pressure"
+        return names if self.kind == "slab" else names[:-1]
+
+    def channel_values(self, q, q_t, x, rail):
+        """:meth:`channels` as one array (rows :meth:`channel_names`), without checking the input (contiguous
+        float arrays ``q``, ``q_t``, ``x`` inside the window, int64 ``rail``): one compiled call
+        (:func:`vtsim.track.rail_kernels.track_channels_kernel`)."""
+        args = self._channel_args
+        if args is None:
+            lin = (self._pad_vertical, self._pad_lateral, self._seat_vertical, self._foundation)
+            args = self._channel_args = (*(a for m in lin for a in (m.dofs, m.coef)),
+                                         np.asarray(self._pad_values, dtype=float),
+                                         np.asarray(self._foundation_values, dtype=float))
+        out = np.empty((len(CHANNEL_ROWS), x.shape[0]))
+        track_channels_kernel(q, q_t, x, rail, self.node_spacing, self.n_nodes, self.head_height,
+                              self.support_spacing, self.x_supports, *args, out)
+        return out if self.kind == "slab" else out[:-1]
 
     # --- static and frequency-domain responses ---
 
