@@ -34,6 +34,8 @@ to the vehicle, without Exudyn:
 """
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from vtsim._jit import kernel
@@ -486,5 +488,36 @@ def _rail_loads_kernel(out, o_wh, o_rot, o_vec, o_st, side, nominal_height, head
 
 @kernel
 def _inverse(S):
-    """The inverse of the compliance matrix (small, symmetric positive definite)."""
-    return np.linalg.inv(S)
+    """The inverse of the compliance matrix (small, symmetric positive definite), by its Cholesky factor
+    ``S = L L^T``: ``S^-1 = L^-T L^-1``."""
+    n = S.shape[0]
+    L = np.zeros((n, n))
+    for j in range(n):
+        d = S[j, j]
+        for k in range(j):
+            d -= L[j, k] * L[j, k]
+        if d <= 0.0:
+            return np.linalg.inv(S)          # not positive definite to round-off: the general inverse
+        L[j, j] = math.sqrt(d)
+        for i in range(j + 1, n):
+            e = S[i, j]
+            for k in range(j):
+                e -= L[i, k] * L[j, k]
+            L[i, j] = e / L[j, j]
+    Li = np.zeros((n, n))                    # L^-1, lower triangular
+    for j in range(n):
+        Li[j, j] = 1.0 / L[j, j]
+        for i in range(j + 1, n):
+            e = 0.0
+            for k in range(j, i):
+                e -= L[i, k] * Li[k, j]
+            Li[i, j] = e / L[i, i]
+    out = np.empty((n, n))
+    for i in range(n):
+        for j in range(i + 1):
+            e = 0.0
+            for k in range(i, n):
+                e += Li[k, i] * Li[k, j]
+            out[i, j] = e
+            out[j, i] = e
+    return out

@@ -258,3 +258,6 @@ class TrackIntegrator:
                       self.q, self.q_t, self.q_tt, self.a)
         self.time = float(t)
         self.prediction = None
+        # the next step, of the same size, while the factor and the state are in the cache (the next evaluation
+        # takes it, or predicts again for another step size)
+        self.predict(h)
