@@ -53,6 +53,16 @@ def test_flexible_track_needs_an_implicit_solver(tmp_path, track, kind):
     assert f"{kind} track '{track}'" in message and "implicit solver" in message
 
 
+def test_flexible_track_refuses_the_trapezoidal_rule(tmp_path):
+    # the track's coordinates in the vehicle's solver are massless: the trapezoidal rule does not damp them (the
+    # metro car on slab track diverged after 0.12 s with it), the generalised-alpha method does
+    path = _scenario(tmp_path, 'vehicle = "metro_b"\ntrack = "slab_floating"\n' + R400,
+                     run='[run]\ndistance = "100 m"\nsolver = "TrapezoidalIndex2"\ntime_step = "1 ms"\n')
+    message = _refused(path)
+    assert "s.toml" in message and "run.solver" in message and "'TrapezoidalIndex2'" in message
+    assert "slab track 'slab_floating'" in message and "trapezoidal rule" in message
+
+
 @pytest.mark.parametrize("track", ["slab_floating", "ballast_uic54"])
 def test_flexible_track_is_accepted_with_the_fast_preset(tmp_path, track):
     path = _scenario(tmp_path, f'vehicle = "metro_b"\ntrack = "{track}"\n' + R400)

@@ -730,11 +730,13 @@ class VehicleModel:
         if self._n_object > SPARSE_SOLVER_COORDINATES:
             sim.linearSolver.solverType = exu.LinearSolverType.EigenSparse
         if track is not None:
-            # the track runs the solver's own method beside it (trapezoidal: the generalised-alpha method with
-            # spectral radius 1); its coordinates in the vehicle's solver are massless, so Exudyn cannot solve
-            # for initial accelerations: the vehicle starts in equilibrium (zero), the track from its own
-            track.configure(settings.step, 1.0 if method == "trapezoidal_index2" else settings.spectral_radius,
-                            start_time=float(ti.startTime))
+            # the track runs the solver's own method beside it; its coordinates in the vehicle's solver are
+            # massless, so Exudyn cannot solve for initial accelerations: the vehicle starts in equilibrium
+            # (zero), the track from its own
+            if method != "generalized_alpha":
+                raise ValueError(f"flexible track: the solver must be generalised-alpha (the track's massless "
+                                 f"coordinates need its damping), not {method}")
+            track.configure(settings.step, settings.spectral_radius, start_time=float(ti.startTime))
             ti.generalizedAlpha.computeInitialAccelerations = False
 
         traction = self.loads.traction

@@ -8,7 +8,8 @@ wheelset under one body of twice its masses and suspension, each rail carrying t
 refuses, with one `ParameterError` naming the file, the key, the value and what is supported:
 
 * a flexible track structure (ballasted or slab) run with an explicit solver (the rail's beam modes would need
-  steps of about 1e-5 s: flexible track runs with the implicit presets ``fast`` or ``accurate``);
+  steps of about 1e-5 s: flexible track runs with the implicit presets ``fast`` or ``accurate``) or with the
+  trapezoidal rule (it does not damp the track's massless coordinates in the vehicle's solver);
 * a yaw damper's ``series_stiffness`` (the damper is built without its mounts);
 * a curve's ``gauge_widening`` (the contact geometry is tabulated for the nominal gauge);
 * a drive torque on a wheelset that does not exist, or on independent wheels;
@@ -26,6 +27,7 @@ import math
 from pathlib import Path
 
 from vtsim.params.schema import NO_VALUE, FieldError, ParameterError, looks_like_path
+from vtsim.params.schemas_scenario import IMPLICIT_SOLVERS
 from vtsim.units import UnitError, format_quantity, parse_quantity
 
 __all__ = ["check_supported", "check_profiles", "check_run_length", "patch_wheel_indices", "with_duration"]
@@ -53,7 +55,11 @@ def _check_vehicle(scenario) -> None:
 
 
 #: Solvers that can run a flexible track (implicit: the rail's beam modes are far above 1 / step).
-FLEXIBLE_TRACK_SOLVERS = ("GeneralizedAlpha", "TrapezoidalIndex2")
+#: The solvers a flexible track runs with. The track's coordinates in the vehicle's solver are massless (the rail's
+#: motion at the wheels, :mod:`vtsim.engine.track_coupling`): the generalised-alpha method damps their spurious
+#: high-frequency history (spectral radius 0.9), the trapezoidal rule does not, and the metro car on slab track
+#: diverged with it after 0.12 s.
+FLEXIBLE_TRACK_SOLVERS = ("GeneralizedAlpha",)
 
 
 def _check_track(scenario) -> None:
@@ -70,12 +76,14 @@ def _check_track(scenario) -> None:
             raise ParameterError(scenario.track_path, key, NO_VALUE, text + f" (scenario {scenario.path})") from None
         solver = scenario.run.solver_name
         if solver not in FLEXIBLE_TRACK_SOLVERS:
+            why = ("an explicit method would need steps of about 1e-5 s for the rail's beam modes"
+                   if solver not in IMPLICIT_SOLVERS else
+                   "the trapezoidal rule does not damp the track's massless coordinates in the vehicle's solver")
             raise ParameterError(scenario.path, "run.solver" if scenario.run.solver else "run.preset",
                                  scenario.run.solver or scenario.run.preset,
                                  f"an implicit solver for the {structure.kind} track "
                                  f"{Path(scenario.track_path).stem!r} "
-                                 "(preset 'fast' or 'accurate', or solver 'GeneralizedAlpha'): an explicit method "
-                                 "would need steps of about 1e-5 s for the rail's beam modes")
+                                 f"(preset 'fast' or 'accurate', or solver 'GeneralizedAlpha'): {why}")
     for i, section in enumerate(scenario.layout.sections):
         if getattr(section, "gauge_widening", 0.0):
             raise ParameterError(scenario.path, "layout", scenario.layout_name,
