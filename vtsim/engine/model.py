@@ -295,7 +295,6 @@ class VehicleModel:
         self.energy = None
         self.evaluations = 0
         self.jacobians = 0
-        self._step = 0.0  # the implicit solver's time step while it runs (s)
         self._evaluated = None
         self.element_time = 0.0
         self.interrupted = False
@@ -700,7 +699,6 @@ class VehicleModel:
         ti.explicit.computeEndOfStepAccelerations = False
         method = settings.method
         solver_type = exudyn_solver_type(method)
-        self._step = float(settings.step)
         if method in ("dopri5", "ode23"):
             ti.automaticStepSize = True
             ti.minimumStepSize = 1e-8

@@ -411,10 +411,6 @@ class TrackCoupling:
         (``TrackStructure.channel_values``, rows ``structure.channel_names()``)."""
         return self.structure.channel_values(self.q, self.q_t, self._interp - self.structure.start, self.rail)
 
-    def window_positions(self):
-        """Positions of the wheels relative to the window start at the last evaluation, m."""
-        return self._interp - self.structure.start
-
 
 
 def _right_jacobians(theta):

@@ -233,7 +233,7 @@ class TrackIntegrator:
 
     def predict(self, h):
         """The step of size ``h`` without this step's loads (:func:`predict_kernel`); returns a dict with ``h``,
-        ``q0``, ``v0`` (their coupled parts ``q0c``, ``v0c``) and ``ainv``."""
+        the predicted displacements and velocities on the coupled DOFs ``q0c``, ``v0c``, ``a0`` and ``ainv``."""
         p = self.prediction
         if p is not None and abs(p["h"] - h) <= 1e-9 * self.step:
             return p
@@ -243,7 +243,7 @@ class TrackIntegrator:
         q0, v0, a0 = np.empty(n), np.empty(n), np.empty(n)
         predict_kernel(self.q, self.q_t, self.q_tt, self.a, float(h), am, af, beta, gamma, *self._mck, *chol.arrays,
                        q0, v0, a0)
-        self.prediction = p = {"h": float(h), "q0": q0, "v0": v0, "a0": a0, "ainv": ainv, "chol": chol,
+        self.prediction = p = {"h": float(h), "a0": a0, "ainv": ainv, "chol": chol,
                                "q0c": q0.take(self.coupled), "v0c": v0.take(self.coupled)}
         return p
 
