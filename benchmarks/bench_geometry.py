@@ -34,7 +34,9 @@ def main():
     table = pair.build_table((-0.012, 0.012), 481, (-0.02, 0.02), 21)
     print(f"table build: {table}, {time.perf_counter() - t0:.1f} s")
     t0 = time.perf_counter()
-    table_r = pair.build_table((-0.012, 0.012), 241, (-0.02, 0.02), 11, roll_range=(-0.006, 0.006), n_roll=7)
+    # roll slices 5 mrad apart on the same (dy, yaw) grid (the flexible track's spacing)
+    # (its dy range wider by the 2.3 mm that a slice 5 mrad away shifts the reading: phi r0)
+    table_r = pair.build_table((-0.0145, 0.0145), 581, (-0.02, 0.02), 21, roll_range=(-0.01, 0.01), n_roll=5)
     print(f"table build: {table_r}, {time.perf_counter() - t0:.1f} s")
 
     a = np.zeros((16, 3))
@@ -52,7 +54,7 @@ def main():
             ("direct trace line, no strips", lambda: pair.contact_points(dy, dz, roll, yaw, strips=False)),
             ("table (dy, yaw), with strips", lambda: table.contact_points(dy, dz, roll, yaw)),
             ("table (dy, yaw), no strips", lambda: table.contact_points(dy, dz, roll, yaw, strips=False)),
-            ("table (dy, yaw, roll), no strips", lambda: table_r.contact_points(dy, dz, roll, yaw, strips=False)),
+            ("table with roll slices, no strips", lambda: table_r.contact_points(dy, dz, roll, yaw, strips=False)),
         ]
         for name, fn in cases:
             per, rate = _rate(fn, n, 0.5 if n < 100 else 1.0)
@@ -63,9 +65,17 @@ def main():
     n = 4000
     dy = rng.uniform(-0.010, 0.010, n)
     yaw = rng.uniform(-0.02, 0.02, n)
-    for label, tab, roll in (("(dy, yaw) table, roll 0", table, np.zeros(n)),
-                             ("(dy, yaw) table, |roll| <= 3 mrad (first order)", table, rng.uniform(-3e-3, 3e-3, n)),
-                             ("(dy, yaw, roll) table, |roll| <= 3 mrad", table_r, rng.uniform(-3e-3, 3e-3, n))):
+    small = rng.uniform(-3e-3, 3e-3, n)
+    large = rng.uniform(3e-3, 10e-3, n) * rng.choice([-1.0, 1.0], n)
+    dy_all = dy
+    dy_large = dy * 0.7   # |dy| <= 7 mm: the (dy, yaw) table is read at dy + roll r0
+    for label, tab, roll, dy in (("(dy, yaw) table, roll 0", table, np.zeros(n), dy_all),
+                                 ("(dy, yaw) table, |roll| <= 3 mrad (first order)", table, small, dy_all),
+                                 ("roll slices (5 mrad), |roll| <= 3 mrad", table_r, small, dy_all),
+                                 ("(dy, yaw) table, 3 <= |roll| <= 10 mrad, |dy| <= 7 mm (first order)", table,
+                                  large, dy_large),
+                                 ("roll slices (5 mrad), 3 <= |roll| <= 10 mrad, |dy| <= 7 mm", table_r, large,
+                                  dy_large)):
         d = pair.contact_points(dy, 0.0, roll, yaw)
         # heights such that the lowest contact of each wheel just touches
         sep = np.where(d.active, d.gap / np.cos(d.contact_angle), np.inf).min(1)

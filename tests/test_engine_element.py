@@ -257,3 +257,41 @@ def test_kernels_run_as_python_with_numba_disabled(disable):
     assert a.keys() == b.keys()
     for key in a:
         np.testing.assert_allclose(a[key], b[key], rtol=1e-12, atol=1e-9, err_msg=key)
+
+
+@pytest.mark.parametrize("normal, tangential", [("hertz", "fastsim"), ("mkp_yaw", "fastrip_yaw")])
+def test_element_reads_roll_slices_as_the_table(metro, normal, tangential):
+    """The compiled element's table lookup with roll slices (the flexible track's table) against
+    ``ContactTable.contact_points``, the Python form of the same interpolation, for wheels rolled up to 12 mrad
+    relative to the rails: between slices, beyond the last and across the tread-to-flange switch."""
+    from vtsim.engine.fast_element import FastElement
+    from vtsim.params import load_scenario
+    from vtsim.simulation import build_geometry
+
+    _, table = build_geometry(load_scenario("metro_curve_R400_slab"))
+    assert table.roll.size > 1
+    base, state = metro
+    cm = ContactModel(normal, tangential, material=MATERIAL, nx=10, ny=8, friction=0.35)
+    el = WheelRailElement(base.wheels, table, cm, base.layout, base.nominal_half_spacing,
+                          normal_damping=base.normal_damping)
+    fe = FastElement(el)
+    side = np.asarray(el.wheels.side, dtype=float)
+    rng = np.random.default_rng(11)
+    n_between = 0
+    for p, r, v, w in _random_states(state, 6, seed=7):
+        theta = np.zeros((p.shape[0], 3))
+        theta[:, 0] = rng.uniform(-0.012, 0.012, p.shape[0])   # wheelset roll about the track's x axis (nearly)
+        r = rotation_from_rotation_vector(theta) @ r
+        _, _, last = fe.evaluate(p, r, v, w)
+        dy, dz, roll, yaw = (np.asarray(last[k]) for k in ("dy", "dz", "roll", "yaw"))
+        ref = table.contact_points(side * dy, dz, side * roll, side * yaw, strips=cm.normal_name != "hertz")
+        got = last["contact_points"]
+        assert np.array_equal(got.active, ref.active)
+        on = ref.active
+        for name in ("gap", "y_wheel", "rolling_radius", "contact_angle", "curvature_y"):
+            _close(getattr(got, name)[on], getattr(ref, name)[on], name, rtol=1e-12)
+        if cm.normal_name != "hertz":
+            _close(got.strip_gap[on], ref.strip_gap[on], "strip_gap", rtol=1e-12)
+        u = (side * roll - table.roll[0]) / (table.roll[1] - table.roll[0])
+        n_between += int(np.count_nonzero((u % 1.0 > 0.05) & (u % 1.0 < 0.95)))
+    assert n_between > 20

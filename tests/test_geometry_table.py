@@ -87,6 +87,37 @@ def test_rail_roll_handled_exactly_on_nodes(pair):
         assert np.allclose(getattr(a, name)[m], getattr(b, name)[m], atol=1e-9), name
 
 
+def test_roll_slices_remove_most_of_the_first_order_roll_error(pair):
+    # A roll phi relative to the rail is taken to first order from a roll node (module docstring). From phi = 0
+    # the error grows like c phi^2; from the two slices around phi, h apart and blended linearly at t, it is
+    # (1 - t) c (t h)^2 + t c ((1 - t) h)^2 = c h^2 t (1 - t) <= c h^2 / 4: at 4-8 mrad with h = 5 mrad, 0.1-0.4
+    # of the first-order error where the geometry is smooth. Asserted: 0.2 of it for the median error over tread
+    # and flange positions (the cells where the contact jumps along dy err alike in both tables and are left to
+    # the median), and a median contact angle error under 1 mrad; the exact trace line is the reference. Each
+    # wheel is lowered onto the rail (its deepest contact at zero gap) and compared at its deepest contact, which
+    # every table must find.
+    sliced = pair.build_table((-0.016, 0.016), 129, (-0.01, 0.01), 6, roll_range=(-0.01, 0.015), n_roll=6)
+    plain = pair.build_table((-0.016, 0.016), 129, (-0.01, 0.01), 6)
+    dy = np.linspace(-0.008, 0.008, 65)
+    yaw = 0.004
+    rows = np.arange(dy.size)
+    for phi in (0.004, 0.006, 0.008):
+        lifted = pair.contact_points(dy, 0.0, phi, yaw)
+        k0 = np.argmin(lifted.gap, axis=1)
+        dz = -lifted.gap[rows, k0] / np.cos(lifted.contact_angle[rows, k0])
+        exact = pair.contact_points(dy, dz, phi, yaw)
+        a, b = sliced.contact_points(dy, dz, phi, yaw), plain.contact_points(dy, dz, phi, yaw)
+        ke, ka, kb = (np.argmin(c.gap, axis=1) for c in (exact, a, b))
+        assert exact.active[rows, ke].all() and a.active[rows, ka].all() and b.active[rows, kb].all()
+        for name in ("contact_angle", "y_wheel", "rolling_radius"):
+            e = getattr(exact, name)[rows, ke]
+            err_sliced = np.median(np.abs(getattr(a, name)[rows, ka] - e))
+            err_plain = np.median(np.abs(getattr(b, name)[rows, kb] - e))
+            assert err_sliced < 0.2 * err_plain, (phi, name, err_sliced, err_plain)
+            if name == "contact_angle":
+                assert err_sliced < 1e-3
+
+
 def test_first_order_roll_error_is_second_order(pair):
     # Without a roll axis, roll is corrected to first order: the gap error must fall like phi^2 (halving phi
     # divides it by ~4). Flange contact (non-conformal, no jump nearby), with the wheel lifted by dz so that it

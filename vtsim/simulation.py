@@ -30,6 +30,12 @@ TABLE_DY = (-0.025, 0.025)
 TABLE_N_DY = 401
 TABLE_YAW = (-0.04, 0.04)
 TABLE_N_YAW = 41
+# On a flexible track the rails roll (5-10 mrad under the metro car's flanging wheelset on the slab track), and a
+# wheel's roll relative to its rail is then too large for the first-order correction from roll 0: the table gets
+# roll slices (vtsim.geometry.table, module docstring), in the pair frame, where a rail rolling outwards (the
+# gauge widening) is a positive roll of either wheel relative to it. Beyond the slices: first order from the last.
+TABLE_ROLL_FLEXIBLE = (-0.005, 0.015)
+TABLE_N_ROLL_FLEXIBLE = 5
 
 #: Suffixes of a results file (HDF5, and the NumPy archive of earlier versions).
 RESULTS_SUFFIXES = (".h5", ".hdf5", ".npz")
@@ -120,7 +126,8 @@ def build_geometry(scenario):
     """Wheel–rail pair (:func:`build_pair`) and contact table of the scenario's vehicle on its track.
 
     The table comes from the user's cache when an earlier run built it for the same profiles, pair parameters, grid
-    and geometry code (:mod:`vtsim.geometry.table_cache`; ``VTSIM_TABLE_CACHE=0`` builds it every time).
+    and geometry code (:mod:`vtsim.geometry.table_cache`; ``VTSIM_TABLE_CACHE=0`` builds it every time). On a
+    flexible track it has roll slices (``TABLE_ROLL_FLEXIBLE``), for the rails' roll.
 
     Returns
     -------
@@ -130,6 +137,9 @@ def build_geometry(scenario):
     from vtsim.geometry.table_cache import cached_table
 
     pair = build_pair(scenario)
+    if scenario.track.structure.kind != "rigid":
+        return pair, cached_table(pair, TABLE_DY, TABLE_N_DY, TABLE_YAW, TABLE_N_YAW, roll_range=TABLE_ROLL_FLEXIBLE,
+                                  n_roll=TABLE_N_ROLL_FLEXIBLE)
     return pair, cached_table(pair, TABLE_DY, TABLE_N_DY, TABLE_YAW, TABLE_N_YAW)
 
 

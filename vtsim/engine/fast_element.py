@@ -135,6 +135,32 @@ def project_kernel(position, rotation, s_guess, w_body, w_f, trk, trk_p):
 
 
 @kernel
+def _combine_slices(tmp, t, src_a, src_b, K):
+    """Which slots of the two roll slices ``tmp`` (2, K, F) make each output slot (``src_a``, ``src_b``: slot
+    in slice 0 and in slice 1, -1 for none): a slot both hold, from both; a contact that slice 0 alone holds in
+    slot ``i`` and slice 1 alone in slot ``j`` (a tread-to-flange switch carried at other nodes of the two slices),
+    from both, in slot ``i`` if ``t < 0.5`` else ``j``; any other slot from the slice that holds it (none: an
+    inactive slot)."""
+    for k in range(K):
+        a = tmp[0, k, _ACT] > 1.0 - 1e-9
+        b = tmp[1, k, _ACT] > 1.0 - 1e-9
+        src_a[k] = k if a else -1
+        src_b[k] = k if b else -1
+    for i in range(K):
+        if src_a[i] == i and src_b[i] < 0:
+            for j in range(K):
+                if j != i and src_b[j] == j and src_a[j] < 0 and tmp[0, j, _ACT] <= 1.0 - 1e-9:
+                    # one contact in two slots: into the nearer slice's slot
+                    if t < 0.5:
+                        src_b[i] = j
+                        src_b[j] = -1
+                    else:
+                        src_a[j] = i
+                        src_a[i] = -1
+                    break
+
+
+@kernel
 def _element_core(position, rotation, velocity, omega, centre, s, origin, rot, irr, has_irr, wheels, table,
                   model, outputs):
     """Contact forces of all wheels for one state (as :meth:`WheelRailElement.evaluate`, forces only).
@@ -157,14 +183,18 @@ def _element_core(position, rotation, velocity, omega, centre, s, origin, rot, i
     K = N_SLOTS
     F = _N_TABLE_FIELDS
     status = OK
-    D = tab_dims.shape[0]
-    first_order_roll = tab_f[3 * D + 1] > 0.5
+    D = tab_dims.shape[0]          # the table's axes among dy and yaw with more than one node
     r0 = tab_f[3 * D]
+    roll0, inv_hroll, h_roll, n_roll = tab_f[3 * D + 1], tab_f[3 * D + 2], tab_f[3 * D + 3], int(tab_f[3 * D + 4])
     m = st.shape[3]
-    X = np.empty(3)
-    ti = np.empty(3)
-    wts = np.empty(8)
+    X = np.empty(2)
+    ti = np.empty(2)
+    wts = np.empty(4)
     res = np.empty((K, F))
+    tmp = np.empty((2, K, F))
+    tst = np.empty((2, K, 4, max(m, 1)))
+    src_a = np.empty(K, dtype=np.int64)
+    src_b = np.empty(K, dtype=np.int64)
     pout = np.zeros(ps.N_OUT)
     for w in range(nw):
         b = w_body[w]
@@ -203,80 +233,112 @@ def _element_core(position, rotation, velocity, omega, centre, s, origin, rot, i
         dy_p = side * dy
         phi_p = side * roll
         yaw_p = side * yaw
-        for k in range(D):
-            d = tab_dims[k]
-            if d == 0:
-                x = dy_p + phi_p * r0 if first_order_roll else dy_p
-            elif d == 1:
-                x = yaw_p
+        # the two roll slices around phi_p and the weight of the second (one slice in a table without a roll axis;
+        # beyond the roll axis its end slice alone); each slice is corrected to first order from its own roll
+        j_roll = 0
+        t_roll = 0.0
+        if n_roll > 1:
+            u = (phi_p - roll0) * inv_hroll
+            j_roll = min(max(int(math.floor(u)), 0), n_roll - 2)
+            t_roll = min(max(u - j_roll, 0.0), 1.0)
+        for sl in range(2):
+            if (t_roll == 0.0 and sl == 1) or (t_roll == 1.0 and sl == 0):
+                continue   # a slice of weight 0: not read (it may lie beyond the table's dy range)
+            js = j_roll + sl
+            dphi = phi_p - (roll0 + js * h_roll)
+            for k in range(D):
+                x = dy_p + dphi * r0 if tab_dims[k] == 0 else yaw_p
+                x = x * tab_f[k] - tab_f[D + k]
+                if not (x >= -1e-9 and x <= tab_f[2 * D + k] + 1e-9):
+                    return TABLE_RANGE, w
+                X[k] = x
+                ii = int(x)
+                if ii > tab_i[k]:
+                    ii = tab_i[k]
+                ti[k] = ii
+            base = js   # the roll axis is the table's last (stride 1)
+            for k in range(D):
+                base += int(ti[k]) * tab_i[D + k]
+                X[k] = X[k] - ti[k]   # the cell coordinate t
+            nc = 1 << D
+            if D == 2:
+                t0, t1 = X[0], X[1]
+                p11 = t0 * t1
+                wts[3] = p11
+                wts[2] = t0 - p11
+                wts[1] = t1 - p11
+                wts[0] = 1.0 - t0 - wts[1]
+            elif D == 1:
+                wts[0] = 1.0 - X[0]
+                wts[1] = X[0]
             else:
-                x = phi_p
-            x = x * tab_f[k] - tab_f[D + k]
-            if not (x >= -1e-9 and x <= tab_f[2 * D + k] + 1e-9):
-                return TABLE_RANGE, w
-            X[k] = x
-            ii = int(x)
-            if ii > tab_i[k]:
-                ii = tab_i[k]
-            ti[k] = ii
-        base = 0
-        for k in range(D):
-            base += int(ti[k]) * tab_i[D + k]
-        for k in range(D):
-            X[k] = X[k] - ti[k]   # the cell coordinate t
-        nc = 1 << D
-        if D == 2:
-            t0, t1 = X[0], X[1]
-            p11 = t0 * t1
-            wts[3] = p11
-            wts[2] = t0 - p11
-            wts[1] = t1 - p11
-            wts[0] = 1.0 - t0 - wts[1]
-        else:
-            for c in range(nc):
-                wc = 1.0
-                for k in range(D):
-                    bit = (c >> (D - 1 - k)) & 1
-                    wc *= (1.0 - bit) + (2.0 * bit - 1.0) * X[k]
-                wts[c] = wc
-        for k in range(K):
-            for f in range(F):
-                res[k, f] = 0.0
-        for c in range(nc):
-            row = base + tab_i[2 * D + c]
-            wc = wts[c]
+                wts[0] = 1.0
             for k in range(K):
                 for f in range(F):
-                    res[k, f] += wc * packed[row, k * F + f]
-        if m > 0:
-            for k in range(K):
-                for f in range(4):
-                    for q in range(m):
-                        st[w, k, f, q] = 0.0
+                    tmp[sl, k, f] = 0.0
             for c in range(nc):
                 row = base + tab_i[2 * D + c]
                 wc = wts[c]
                 for k in range(K):
+                    for f in range(F):
+                        tmp[sl, k, f] += wc * packed[row, k * F + f]
+            if m > 0:
+                for k in range(K):
                     for f in range(4):
-                        o = (4 * k + f) * m
                         for q in range(m):
-                            st[w, k, f, q] += wc * strips[row, o + q]
+                            tst[sl, k, f, q] = 0.0
+                for c in range(nc):
+                    row = base + tab_i[2 * D + c]
+                    wc = wts[c]
+                    for k in range(K):
+                        for f in range(4):
+                            o = (4 * k + f) * m
+                            for q in range(m):
+                                tst[sl, k, f, q] += wc * strips[row, o + q]
+            # roll relative to the slice, to first order (module docstring of vtsim.geometry.table): the contact
+            # region moves sideways by dphi R, the wheel surface at lateral distance q lifts by dphi q
+            for k in range(K):
+                r = tmp[sl, k]
+                cosd = math.cos(r[_ANG])
+                r[_PY] += dphi * r[_RR]
+                lift = dphi * (r[_PY] - r[_DRT])
+                r[_GAP] += lift * cosd
+                if m > 0:
+                    for q in range(m):
+                        tst[sl, k, 1, q] += (lift + dphi * tst[sl, k, 0, q] * cosd) * cosd
+        # the two slices combined slot by slot (as ContactTable.contact_points): blended where both hold the
+        # slot; a contact that one slice holds in one slot and the other in another (the tread-to-flange switch
+        # carried at other nodes) blended into the nearer slice's slot; a slot that one slice alone holds, from it
+        if t_roll == 0.0 or t_roll == 1.0:
+            one = 0 if t_roll == 0.0 else 1
+            for k in range(K):
+                src_a[k] = k if one == 0 else -1
+                src_b[k] = k if one == 1 else -1
+        else:
+            _combine_slices(tmp, t_roll, src_a, src_b, K)
+        for k in range(K):
+            ka, kb = src_a[k], src_b[k]
+            if ka < 0 and kb < 0:
+                ka = k   # an inactive slot: slice 0's (inactive) values, filled below
+            wa = (1.0 - t_roll if kb >= 0 else 1.0) if ka >= 0 else 0.0
+            wb = 1.0 - wa if kb >= 0 else 0.0
+            for f in range(F):
+                res[k, f] = (wa * tmp[0, ka, f] if ka >= 0 else 0.0) + (wb * tmp[1, kb, f] if kb >= 0 else 0.0)
+            if m > 0:
+                for f in range(4):
+                    for q in range(m):
+                        st[w, k, f, q] = (wa * tst[0, ka, f, q] if ka >= 0 else 0.0) + \
+                            (wb * tst[1, kb, f, q] if kb >= 0 else 0.0)
         for k in range(K):
             r = res[k]
             act = r[_ACT] > 1.0 - 1e-9
             cosd = math.cos(r[_ANG])
-            if first_order_roll:
-                r[_PY] += phi_p * r[_RR]
-                lift = phi_p * (r[_PY] - r[_DRT]) + dz
-            else:
-                lift = dz
-            r[_GAP] += lift * cosd
+            # dz (exact): the vertical separation grows by dz
+            r[_GAP] += dz * cosd
             r[_PZ] -= dz
             if m > 0:
-                # strip separations: the same lift, with the roll correction at each strip's lateral position
                 for q in range(m):
-                    slift = lift + phi_p * st[w, k, 0, q] * cosd if first_order_roll else lift
-                    st[w, k, 1, q] += slift * cosd
+                    st[w, k, 1, q] += dz * cosd
                 if not act:
                     for q in range(m):
                         st[w, k, 0, q] = 0.0
@@ -1067,9 +1129,10 @@ class FastElement:
         tr = element.track
         self.trk = np.ascontiguousarray(np.stack([tr.x, tr.y, tr.z, tr.heading, tr.roll]))
         self.trk_p = np.array([tr.s0, tr.step, tr.inv_step, float(tr.n)])
-        # contact table: axes with more than one node, their scaling, strides and the cell corners
+        # contact table: the axes among dy and yaw with more than one node, their scaling, strides and the cell
+        # corners; the roll axis (the last, stride 1) as slices
         axes = [table.dy, table.yaw, table.roll]
-        dims = [d for d in range(3) if axes[d].size > 1]
+        dims = [d for d in range(2) if axes[d].size > 1]
         D = len(dims)
         strides = [len(table.yaw) * len(table.roll), len(table.roll), 1]
         inv = [(axes[d].size - 1) / (axes[d][-1] - axes[d][0]) for d in dims]
@@ -1078,8 +1141,11 @@ class FastElement:
         corner = [sum(((c >> (D - 1 - k)) & 1) * strides[dims[k]] for k in range(D)) for c in range(1 << D)]
         self.tab_i = np.array([axes[d].size - 2 for d in dims] + [strides[d] for d in dims] + corner,
                               dtype=np.int64)
+        roll = table.roll
+        h_roll = float(roll[1] - roll[0]) if roll.size > 1 else 0.0
         self.tab_f = np.array(inv + [lo[k] * inv[k] for k in range(D)] + [float(axes[d].size - 1) for d in dims]
-                              + [table.nominal_radius, float(table.roll.size == 1)])
+                              + [table.nominal_radius, float(roll[0]), 1.0 / h_roll if h_roll else 0.0, h_roll,
+                                 float(roll.size)])
         self.packed = table._packed
         if self.packed.shape[1] != N_SLOTS * len(_TABLE_FIELDS) or self.packed.dtype != np.float64:
             raise RuntimeError("unexpected contact table array layout")

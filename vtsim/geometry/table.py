@@ -1,30 +1,39 @@
 """Contact tables: trace-line contact points precomputed on a grid, interpolated at run time.
 
 The table holds :class:`~vtsim.geometry.contact_points.ContactPoints` of one wheel–rail pair on a grid of lateral
-displacement ``dy`` and yaw (and optionally roll) at ``dz = 0`` and no rail roll, as in Beretta et al. 2005 ("bi-dimensional
-geometric tables" over lateral displacement and angle of attack). At run time the fields are interpolated
-multilinearly, slot by slot, and corrected for the remaining inputs:
+displacement ``dy`` and yaw (and optionally roll slices) at ``dz = 0`` and no rail roll, as in Beretta et al. 2005
+("bi-dimensional geometric tables" over lateral displacement and angle of attack). At run time the fields are
+interpolated bilinearly in ``dy`` and yaw, slot by slot, and corrected for the remaining inputs:
 
 * ``dz`` (exact): the trace line and its minima do not depend on a vertical translation, the vertical separation
-  grows by ``dz``, so ``gap += dz cos(delta)`` and ``strip_gap += dz cos(delta)`` (Yang et al. 2022, eq. 8) and the contact
-  position relative to the wheel drops by ``dz``.
+  grows by ``dz``, so ``gap += dz cos(delta)`` and ``strip_gap += dz cos(delta)`` (Yang et al. 2022, eq. 8) and
+  the contact position relative to the wheel drops by ``dz``.
 * rail roll (exact, as in :class:`~vtsim.geometry.pair.WheelRailPair`): the wheel pose is taken into the frame of
   the rolled rail (its reference point rotated about the rail origin, roll reduced by the rail roll) and the outputs
   are rotated back.
-* roll relative to the rail, ``phi``:
+* roll relative to the rail, ``phi``, to first order from a roll node: a roll about the wheel reference point
+  moves the contact region of a slot sideways by ``phi R`` (R its rolling radius; the table is read at
+  ``dy + phi r0`` and the rest, ``phi (R - r0)``, changes the separation by ``-tan(delta)`` times it) and lifts the
+  wheel surface at lateral distance ``q`` from the reference point by ``phi q``; so
+  ``gap += phi (q - (R - r0) tan(delta)) cos(delta)`` and each strip also gets the tilt
+  ``phi strip_y cos(delta)^2`` of the separation field, which MKP-YAW resolves. The contact *point* is not moved
+  along the profile; the exact point moves by about ``-phi / separation_curvature``, which is large for conformal
+  contacts (on the metro car's wheel and rail at 6 mrad: up to 4.5 mm along the wheel and 31 mrad of contact
+  angle). So:
 
-  - with a roll axis in the table (``n_roll > 1``): interpolated like ``dy`` and yaw;
-  - without (``n_roll = 1``), to first order in ``phi``: a roll about the wheel reference point moves the contact
-    region of a slot sideways by ``phi R`` (R its rolling radius; the table is read at ``dy + phi r0`` and the
-    rest, ``phi (R - r0)``, changes the separation by ``-tan(delta)`` times it) and lifts the wheel surface at
-    lateral distance ``q`` from the reference point by ``phi q``; so
-    ``gap += phi (q - (R - r0) tan(delta)) cos(delta)`` and each strip also gets the tilt
-    ``phi strip_y cos(delta)^2`` of the separation field, which MKP-YAW resolves. The
-    contact *point* is not moved along the profile; the exact point moves by about ``-phi / separation_curvature``,
-    which is large for conformal contacts: build a roll axis when point quantities under roll matter.
+  - without a roll axis (``n_roll = 1``) ``phi`` is taken from the one node (roll 0): enough for a wheelset on rigid
+    rails, whose roll relative to them stays near a milliradian;
+  - with a roll axis (``n_roll > 1``, the rolled rails of a flexible track) the table is a stack of roll slices:
+    the two slices around ``phi`` are each read at ``dy + (phi - phi_j) r0`` and corrected to first order in
+    ``phi - phi_j``, and the two results are combined slot by slot, linearly in ``phi`` (beyond the axis: its end
+    slice alone; :func:`_combine_slices` for the slots that only one slice holds). The blend's error is
+    ``c h^2 t (1 - t)`` against ``c phi^2`` from roll 0: on S1002 / 60E1 at 3-10 mrad, median errors of 0.06
+    against 9.3 mrad of contact angle and 1.5 against 15 um of gap (5 mrad slices; ``benchmarks/bench_geometry.py``,
+    ``tests/test_geometry_table.py``). Plain multilinear interpolation along roll would lose a slot wherever it
+    appears between two roll nodes: at the flange, the roll's lateral shift ``phi r0`` is 2.3 mm per 5 mrad.
 
-A slot is active only where it is active at every corner of the interpolation cell. Everything is vectorised
-over wheels: one gather per cell corner, no Python loop over wheels.
+A slot is active only where it is active at every corner of its (dy, yaw) cell. Everything is vectorised over
+wheels: one gather per cell corner, no Python loop over wheels.
 """
 from __future__ import annotations
 
@@ -79,9 +88,10 @@ def _carry_slot_switches(packed, strips, shape):
     neighbouring nodes, each slot is active at some corners of the cell only, and a slot active at only some corners
     is inactive in the whole cell: the wheel would lose contact there and hit the flange one node later. So, at
     every node where the tread slot is idle but the flange slot holds a contact, and some node of the surrounding
-    3 x 3 (x 3) block has a real tread contact, the tread slot receives the flange slot's values: in every cell
-    that the jump crosses the tread slot then interpolates the one moving contact from tread to flange, while the
-    flange slot, idle at the tread-only corners, stays out of that cell (the contact is not counted twice).
+    3 x 3 block (dy, yaw) of its roll slice has a real tread contact, the tread slot receives the flange slot's
+    values: in every cell that the jump crosses the tread slot then interpolates the one moving contact from tread
+    to flange, while the flange slot, idle at the tread-only corners, stays out of that cell (the contact is not
+    counted twice).
 
     Parameters
     ----------
@@ -102,7 +112,7 @@ def _carry_slot_switches(packed, strips, shape):
         raise ValueError("_carry_slot_switches: packed and strips must be C-contiguous arrays")
     act = p[..., _IDX["active"]] > 0.5
     tread, flange = act[..., 0], act[..., 1]
-    near_tread = maximum_filter(tread.astype(np.uint8), size=3, mode="nearest").astype(bool)
+    near_tread = maximum_filter(tread.astype(np.uint8), size=(3, 3, 1), mode="nearest").astype(bool)
     ghost = ~tread & flange & near_tread
     p[ghost, 0] = p[ghost, 1]
     st[ghost, 0] = st[ghost, 1]
@@ -146,6 +156,44 @@ def _extend_flange_onset(p, st, act, ghost, depth: int = 2):
         # strip gaps (block 1 of the four strip fields) shift with the contact gap
         st[dst + (1, slice(ns, 2 * ns))] += (g1 - g2)[:, None]
         fl[dst] = True
+
+
+def _combine_slices(ra, sa, rb, sb, t):
+    """Two roll slices' fields ``ra``, ``rb`` (N, K, F) and strips ``sa``, ``sb`` (N, K, 4, ny, or None) combined
+    at the weight ``t`` (N,) of the second, slot by slot: a slot both hold is blended; a contact that the first
+    alone holds in slot ``i`` and the second alone in slot ``j`` (the tread-to-flange switch, carried at other
+    nodes in the two slices) is blended into slot ``i`` if ``t < 0.5`` else ``j``; a slot that one slice alone holds
+    comes from it. So a contact is never lost or counted twice between the slices, and a blend of two contacts
+    in different places is never made."""
+    act = _IDX["active"]
+    a = ra[..., act] > 1.0 - 1e-9
+    b = rb[..., act] > 1.0 - 1e-9
+    n, K = a.shape
+    rows = np.arange(n)
+    src_a = np.where(a, np.arange(K), -1)
+    src_b = np.where(b, np.arange(K), -1)
+    for i in range(K):
+        for j in range(K):
+            if i == j:
+                continue
+            pair = (src_a[:, i] == i) & (src_b[:, i] < 0) & (src_b[:, j] == j) & (src_a[:, j] < 0) & ~a[:, j]
+            if pair.any():
+                near_a = pair & (t < 0.5)
+                near_b = pair & ~(t < 0.5)
+                src_b[near_a, i], src_b[near_a, j] = j, -1
+                src_a[near_b, j], src_a[near_b, i] = i, -1
+    both = (src_a >= 0) & (src_b >= 0)
+    src_a = np.where((src_a < 0) & (src_b < 0), np.arange(K), src_a)   # inactive: the first slice's values
+    wa = np.where(src_a >= 0, np.where(both, 1.0 - t[:, None], 1.0), 0.0)
+    wb = np.where(src_b >= 0, 1.0 - wa, 0.0)
+    ga = ra[rows[:, None], np.maximum(src_a, 0)]
+    gb = rb[rows[:, None], np.maximum(src_b, 0)]
+    res = wa[..., None] * ga + wb[..., None] * gb
+    st = None
+    if sa is not None:
+        st = wa[..., None, None] * sa[rows[:, None], np.maximum(src_a, 0)] + \
+            wb[..., None, None] * sb[rows[:, None], np.maximum(src_b, 0)]
+    return res, st
 
 
 class ContactTable:
@@ -237,9 +285,9 @@ class ContactTable:
 
     # --- evaluation ----------------------------------------------------------------------------------------
     def _setup_eval(self):
-        """Precomputed constants of the interpolation (cell corners, strides, fill values)."""
+        """Precomputed constants of the interpolation within a roll slice (cell corners, strides, fill values)."""
         axes = [self.dy, self.yaw, self.roll]
-        self._dims = [d for d in range(3) if axes[d].size > 1]
+        self._dims = [d for d in range(2) if axes[d].size > 1]
         D = len(self._dims)
         self._lo = np.array([axes[d][0] for d in self._dims])[:, None]
         self._inv = np.array([(axes[d].size - 1) / (axes[d][-1] - axes[d][0]) for d in self._dims])[:, None]
@@ -273,8 +321,8 @@ class ContactTable:
                 x = u[k][bad][0] / self._inv[k, 0] + self._lo[k, 0]
                 ax = self._names[d]
                 raise ValueError(f"ContactTable: {names[d]}={x:.6g} outside the table range "
-                                 f"[{ax[0]:.6g}, {ax[-1]:.6g}]" + (" (roll is read at dy + roll*r0)" if d == 0
-                                                                   and self.roll.size == 1 else ""))
+                                 f"[{ax[0]:.6g}, {ax[-1]:.6g}]" + (" (a roll phi is read at dy + (phi - phi_node) r0)"
+                                                                   if d == 0 else ""))
 
     def contact_points(self, dy, dz=0.0, roll=0.0, yaw=0.0, rail_roll=0.0, *, strips: bool = True) -> ContactPoints:
         """Contact points of ``N`` wheels by interpolation; same inputs and output as
@@ -314,67 +362,33 @@ class ContactTable:
             phi = roll - rail_roll
         else:
             dy_r, dz_r, phi = dy, dz, roll
-        has_phi = not (isinstance(phi, float) and phi == 0.0)
-        first_order_roll = self.roll.size == 1 and has_phi
-
-        X = np.empty((len(self._dims), n))
-        for k, d in enumerate(self._dims):
-            X[k] = (dy_r + phi * self.nominal_radius if first_order_roll else dy_r) if d == 0 else (
-                yaw if d == 1 else phi)
-        X *= self._inv
-        X -= self._lo_inv
-        # Range check in Python on the few rows: cheaper than numpy reductions for tens of wheels; NaN fails it.
-        for row, m in zip(X.tolist(), self._umax_list):
-            if not (min(row) >= -1e-9 and max(row) <= m + 1e-9):
-                self._range_error(X)
-        i = X.astype(np.intp)
-        np.minimum(i, self._imax, out=i)
-        t = X - i
-        if len(self._dims) == 2:
-            # the common (dy, yaw) table, spelled out: fewer, cheaper numpy calls than the general form
-            s0, s1 = self._dstride_list
-            base = i[0] * s0 + i[1] if s1 == 1 else i[0] * s0 + i[1] * s1
-            idx = base[:, None] + self._corner_off
-            t0, t1 = t
-            w = np.empty((n, 1, 4))
-            p11 = t0 * t1
-            w[:, 0, 3] = p11
-            w[:, 0, 2] = t0 - p11
-            w[:, 0, 1] = t1 - p11
-            w[:, 0, 0] = 1.0 - t0 - w[:, 0, 1]
+        if self.roll.size == 1:
+            dphi = phi - float(self.roll[0]) if self.roll[0] != 0.0 else phi
+            res, st = self._read_slice(dy_r, yaw, 0, dphi if not (isinstance(dphi, float) and dphi == 0.0) else 0.0,
+                                       n, strips)
         else:
-            idx = (self._dstride_row @ i)[:, None] + self._corner_off  # (N, C)
-            w = np.prod(self._bits_a + self._bits_b * t.T[:, None, :], axis=2)[:, None, :]  # (N, 1, C)
+            # the two roll slices around phi (module docstring), each corrected from its own node, combined slot
+            # by slot (_combine_slices)
+            u = (np.broadcast_to(phi, (n,)) - self.roll[0]) / (self.roll[1] - self.roll[0])
+            j = np.clip(np.floor(u).astype(np.intp), 0, self.roll.size - 2)
+            t = np.clip(u - j, 0.0, 1.0)
+            ra, sa = self._read_slice(dy_r, yaw, j, phi - self.roll[j], n, strips)
+            rb, sb = self._read_slice(dy_r, yaw, j + 1, phi - self.roll[j + 1], n, strips)
+            res, st = _combine_slices(ra, sa, rb, sb, t)
         K = N_SLOTS
-        res = np.matmul(w, self._packed[idx]).reshape(n, K, -1)
         active = res[..., _IDX["active"]] > 1.0 - 1e-9
         cosd = np.cos(res[..., _IDX["contact_angle"]])
 
-        # dz (exact) and first-order roll corrections of the vertical separation.
+        # dz (exact): the vertical separation grows by dz
         dzc = dz_r if isinstance(dz_r, float) else dz_r[:, None]
-        if first_order_roll:
-            ph = phi if isinstance(phi, float) else phi[:, None]
-            pos_y = res[..., _IDX["position_y"]]
-            # the contact region of slot k moves sideways by phi R_k; the table was read at phi r0, and the
-            # remainder phi (R_k - r0) changes the separation by -tan(delta) times it
-            pos_y += ph * res[..., _IDX["rolling_radius"]]
-            lift = ph * (pos_y - res[..., _IDX["dr_tan"]]) + dzc
-        else:
-            lift = dzc
-        res[..., _IDX["gap"]] += lift * cosd
+        res[..., _IDX["gap"]] += dzc * cosd
         res[..., _IDX["position_z"]] -= dzc
         # the interpolated normal (0, -sin, cos) in the rail frame is renormalised (its x part is zero)
         nrm = res[..., _IDX["normal_y"]:_IDX["normal_z"] + 1]
         nrm /= np.hypot(nrm[..., 0], nrm[..., 1])[..., None]
 
         if strips:
-            ny = self.n_strips
-            st = np.matmul(w, self._strips[idx]).reshape(n, K, 4, ny)
-            slift = lift[..., None] if np.ndim(lift) else lift
-            if first_order_roll:
-                slift = slift + ph[..., None] * st[:, :, 0] * cosd[..., None] if not isinstance(ph, float) else \
-                    slift + ph * st[:, :, 0] * cosd[..., None]
-            st[:, :, 1] += slift * cosd[..., None]
+            st[:, :, 1] += (dzc[..., None] if np.ndim(dzc) else dzc) * cosd[..., None]
             st = np.where(active[:, :, None, None], st, self._strip_fill)
             strip_y, strip_gap, strip_x0, strip_radius = st[:, :, 0], st[:, :, 1], st[:, :, 2], st[:, :, 3]
         else:
@@ -398,6 +412,56 @@ class ContactTable:
             curvature_y=res[..., 8], separation_curvature=res[..., 9], rail_curvature=res[..., 10],
             position=pos, normal=nrm, strip_y=strip_y, strip_gap=strip_gap, strip_x0=strip_x0,
             strip_radius=strip_radius)
+
+    def _read_slice(self, dy, yaw, js, dphi, n, strips):
+        """Fields (N, K, F) and strips (N, K, 4, ny) of roll slice ``js`` (int or (N,)) at ``dy``, ``yaw``,
+        corrected to first order for the roll ``dphi`` relative to the slice (module docstring)."""
+        first_order = not (isinstance(dphi, float) and dphi == 0.0)
+        X = np.empty((len(self._dims), n))
+        for k, d in enumerate(self._dims):
+            X[k] = (dy + dphi * self.nominal_radius if first_order else dy) if d == 0 else yaw
+        X *= self._inv
+        X -= self._lo_inv
+        # Range check in Python on the few rows: cheaper than numpy reductions for tens of wheels; NaN fails it.
+        for row, m in zip(X.tolist(), self._umax_list):
+            if not (min(row) >= -1e-9 and max(row) <= m + 1e-9):
+                self._range_error(X)
+        i = X.astype(np.intp)
+        np.minimum(i, self._imax, out=i)
+        t = X - i
+        if len(self._dims) == 2:
+            # the common (dy, yaw) table, spelled out: fewer, cheaper numpy calls than the general form
+            s0, s1 = self._dstride_list
+            base = i[0] * s0 + i[1] if s1 == 1 else i[0] * s0 + i[1] * s1
+            t0, t1 = t
+            w = np.empty((n, 1, 4))
+            p11 = t0 * t1
+            w[:, 0, 3] = p11
+            w[:, 0, 2] = t0 - p11
+            w[:, 0, 1] = t1 - p11
+            w[:, 0, 0] = 1.0 - t0 - w[:, 0, 1]
+        else:
+            base = self._dstride_row @ i
+            w = np.prod(self._bits_a + self._bits_b * t.T[:, None, :], axis=2)[:, None, :]  # (N, 1, C)
+        if not (isinstance(js, int) and js == 0):
+            base = base + js   # the roll axis is the last (stride 1)
+        idx = base[:, None] + self._corner_off  # (N, C)
+        K = N_SLOTS
+        res = np.matmul(w, self._packed[idx]).reshape(n, K, -1)
+        st = np.matmul(w, self._strips[idx]).reshape(n, K, 4, self.n_strips) if strips else None
+        if first_order:
+            ph = dphi if isinstance(dphi, float) else dphi[:, None]
+            cosd = np.cos(res[..., _IDX["contact_angle"]])
+            pos_y = res[..., _IDX["position_y"]]
+            # the contact region of slot k moves sideways by phi R_k; the table was read at phi r0, and the
+            # remainder phi (R_k - r0) changes the separation by -tan(delta) times it
+            pos_y += ph * res[..., _IDX["rolling_radius"]]
+            lift = ph * (pos_y - res[..., _IDX["dr_tan"]])
+            res[..., _IDX["gap"]] += lift * cosd
+            if strips:
+                st[:, :, 1] += (lift[..., None] + (ph[..., None] if np.ndim(ph) else ph) * st[:, :, 0]
+                                * cosd[..., None]) * cosd[..., None]
+        return res, st
 
     # --- files ---------------------------------------------------------------------------------------------
     def save(self, path):
