@@ -135,12 +135,24 @@ def project_kernel(position, rotation, s_guess, w_body, w_f, trk, trk_p):
 
 
 @kernel
+def _slice_weight(t):
+    """Weight of the second of two roll slices at the cell coordinate ``t`` in [0, 1] (as
+    :func:`vtsim.geometry.table.slice_weight`): 0 up to 0.25, 1 from 0.75, a cubic smoothstep between."""
+    x = (t - 0.25) * 2.0
+    if x <= 0.0:
+        return 0.0
+    if x >= 1.0:
+        return 1.0
+    return x * x * (3.0 - 2.0 * x)
+
+
+@kernel
 def _combine_slices(tmp, t, src_a, src_b, K):
     """Which slots of the two roll slices ``tmp`` (2, K, F) make each output slot (``src_a``, ``src_b``: slot
     in slice 0 and in slice 1, -1 for none): a slot both hold, from both; a contact that slice 0 alone holds in
     slot ``i`` and slice 1 alone in slot ``j`` (a tread-to-flange switch carried at other nodes of the two slices),
-    from both, in slot ``i`` if ``t < 0.5`` else ``j``; any other slot from the slice that holds it (none: an
-    inactive slot)."""
+    from both, in slot ``i`` if ``t < 0.5`` else ``j``; a slot that one slice alone holds, from it if it is the
+    nearer slice (``t < 0.5`` for slice 0), else inactive."""
     for k in range(K):
         a = tmp[0, k, _ACT] > 1.0 - 1e-9
         b = tmp[1, k, _ACT] > 1.0 - 1e-9
@@ -158,6 +170,13 @@ def _combine_slices(tmp, t, src_a, src_b, K):
                         src_a[j] = i
                         src_a[i] = -1
                     break
+    for k in range(K):
+        # a contact that one slice alone holds is kept while that slice is the nearer: on a node the result is
+        # the node's own, as read without the other slice
+        if src_a[k] >= 0 and src_b[k] < 0 and t >= 0.5:
+            src_a[k] = -1
+        elif src_b[k] >= 0 and src_a[k] < 0 and t < 0.5:
+            src_b[k] = -1
 
 
 @kernel
@@ -233,14 +252,15 @@ def _element_core(position, rotation, velocity, omega, centre, s, origin, rot, i
         dy_p = side * dy
         phi_p = side * roll
         yaw_p = side * yaw
-        # the two roll slices around phi_p and the weight of the second (one slice in a table without a roll axis;
-        # beyond the roll axis its end slice alone); each slice is corrected to first order from its own roll
+        # the two roll slices around phi_p and the weight of the second (_slice_weight; one slice in a table
+        # without a roll axis, and beyond the roll axis its end slice alone); each slice is corrected to first
+        # order from its own roll
         j_roll = 0
         t_roll = 0.0
         if n_roll > 1:
             u = (phi_p - roll0) * inv_hroll
             j_roll = min(max(int(math.floor(u)), 0), n_roll - 2)
-            t_roll = min(max(u - j_roll, 0.0), 1.0)
+            t_roll = _slice_weight(min(max(u - j_roll, 0.0), 1.0))
         for sl in range(2):
             if (t_roll == 0.0 and sl == 1) or (t_roll == 1.0 and sl == 0):
                 continue   # a slice of weight 0: not read (it may lie beyond the table's dy range)
@@ -309,6 +329,7 @@ def _element_core(position, rotation, velocity, omega, centre, s, origin, rot, i
         # the two slices combined slot by slot (as ContactTable.contact_points): blended where both hold the
         # slot; a contact that one slice holds in one slot and the other in another (the tread-to-flange switch
         # carried at other nodes) blended into the nearer slice's slot; a slot that one slice alone holds, from it
+        # if it is the nearer
         if t_roll == 0.0 or t_roll == 1.0:
             one = 0 if t_roll == 0.0 else 1
             for k in range(K):

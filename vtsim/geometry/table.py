@@ -25,11 +25,14 @@ interpolated bilinearly in ``dy`` and yaw, slot by slot, and corrected for the r
     rails, whose roll relative to them stays near a milliradian;
   - with a roll axis (``n_roll > 1``, the rolled rails of a flexible track) the table is a stack of roll slices:
     the two slices around ``phi`` are each read at ``dy + (phi - phi_j) r0`` and corrected to first order in
-    ``phi - phi_j``, and the two results are combined slot by slot, linearly in ``phi`` (beyond the axis: its end
-    slice alone; :func:`_combine_slices` for the slots that only one slice holds). The blend's error is
-    ``c h^2 t (1 - t)`` against ``c phi^2`` from roll 0: on S1002 / 60E1 at 3-10 mrad, median errors of 0.06
-    against 9.3 mrad of contact angle and 1.5 against 15 um of gap (5 mrad slices; ``benchmarks/bench_geometry.py``,
-    ``tests/test_geometry_table.py``). Plain multilinear interpolation along roll would lose a slot wherever it
+    ``phi - phi_j``, and the two results are combined slot by slot (:func:`_combine_slices`: a slot that only
+    one slice holds is taken from it while it is the nearer) with the weight :func:`slice_weight`: the nearer
+    slice alone within a quarter of the spacing of its node, a smooth ramp between. So the roll is taken to first
+    order over at most ``h / 2`` (the contact's position and angle err like ``c |phi - phi_j|``, the gap like
+    ``c' (phi - phi_j)^2``), and near roll 0 the table reads as one without slices. Beyond the axis: its end slice
+    alone. On S1002 / 60E1 at 3-10 mrad and 5 mrad slices (``benchmarks/bench_geometry.py``, figures in
+    docs/geometry.md) the median errors of contact angle and gap fall several times against first order from roll
+    0 (``tests/test_geometry_table.py``). Plain multilinear interpolation along roll would lose a slot wherever it
     appears between two roll nodes: at the flange, the roll's lateral shift ``phi r0`` is 2.3 mm per 5 mrad.
 
 A slot is active only where it is active at every corner of its (dy, yaw) cell. Everything is vectorised over
@@ -158,13 +161,25 @@ def _extend_flange_onset(p, st, act, ghost, depth: int = 2):
         fl[dst] = True
 
 
+def slice_weight(t):
+    """Weight of the second of two roll slices at the cell coordinate ``t`` (array, in [0, 1]): 0 up to 0.25, 1
+    from 0.75, a cubic smoothstep between (continuous with its slope). Within a quarter of the spacing of a node
+    its slice alone is read, as a table without a roll axis reads its one node: there the first-order correction
+    errs little, and a share of a slice 5 mrad away would bring in the curvatures and radii of other points of the
+    profile (on the half car's wheel at rolls under 1 mrad, 95 % errors of curvature six times those of the node
+    alone)."""
+    x = np.clip((np.asarray(t, dtype=float) - 0.25) * 2.0, 0.0, 1.0)
+    return x * x * (3.0 - 2.0 * x)
+
+
 def _combine_slices(ra, sa, rb, sb, t):
     """Two roll slices' fields ``ra``, ``rb`` (N, K, F) and strips ``sa``, ``sb`` (N, K, 4, ny, or None) combined
     at the weight ``t`` (N,) of the second, slot by slot: a slot both hold is blended; a contact that the first
     alone holds in slot ``i`` and the second alone in slot ``j`` (the tread-to-flange switch, carried at other
     nodes in the two slices) is blended into slot ``i`` if ``t < 0.5`` else ``j``; a slot that one slice alone holds
-    comes from it. So a contact is never lost or counted twice between the slices, and a blend of two contacts
-    in different places is never made."""
+    comes from it while it is the nearer slice, else it is inactive (on a node the result is the node's own). So a
+    contact is never counted twice between the slices, and a blend of two contacts in different places is never
+    made."""
     act = _IDX["active"]
     a = ra[..., act] > 1.0 - 1e-9
     b = rb[..., act] > 1.0 - 1e-9
@@ -182,13 +197,17 @@ def _combine_slices(ra, sa, rb, sb, t):
                 near_b = pair & ~(t < 0.5)
                 src_b[near_a, i], src_b[near_a, j] = j, -1
                 src_a[near_b, j], src_a[near_b, i] = i, -1
+    # a contact that one slice alone holds is kept while that slice is the nearer (on a node: the node's own)
+    near_first = (t < 0.5)[:, None]
+    src_a = np.where((src_a >= 0) & (src_b < 0) & ~near_first, -1, src_a)
+    src_b = np.where((src_b >= 0) & (src_a < 0) & near_first, -1, src_b)
     both = (src_a >= 0) & (src_b >= 0)
     src_a = np.where((src_a < 0) & (src_b < 0), np.arange(K), src_a)   # inactive: the first slice's values
     wa = np.where(src_a >= 0, np.where(both, 1.0 - t[:, None], 1.0), 0.0)
     wb = np.where(src_b >= 0, 1.0 - wa, 0.0)
-    ga = ra[rows[:, None], np.maximum(src_a, 0)]
-    gb = rb[rows[:, None], np.maximum(src_b, 0)]
-    res = wa[..., None] * ga + wb[..., None] * gb
+    fa = ra[rows[:, None], np.maximum(src_a, 0)]
+    fb = rb[rows[:, None], np.maximum(src_b, 0)]
+    res = wa[..., None] * fa + wb[..., None] * fb
     st = None
     if sa is not None:
         st = wa[..., None, None] * sa[rows[:, None], np.maximum(src_a, 0)] + \
@@ -371,7 +390,7 @@ class ContactTable:
             # by slot (_combine_slices)
             u = (np.broadcast_to(phi, (n,)) - self.roll[0]) / (self.roll[1] - self.roll[0])
             j = np.clip(np.floor(u).astype(np.intp), 0, self.roll.size - 2)
-            t = np.clip(u - j, 0.0, 1.0)
+            t = slice_weight(np.clip(u - j, 0.0, 1.0))
             ra, sa = self._read_slice(dy_r, yaw, j, phi - self.roll[j], n, strips)
             rb, sb = self._read_slice(dy_r, yaw, j + 1, phi - self.roll[j + 1], n, strips)
             res, st = _combine_slices(ra, sa, rb, sb, t)
