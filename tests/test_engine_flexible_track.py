@@ -151,11 +151,11 @@ def test_contact_normals_and_forces_turn_with_a_rolled_rail(phi):
 
 
 @pytest.mark.slow
-@pytest.mark.xfail(strict=True, reason="known failure: the mean wheel loads in the circle agree (within 0.25 kN), "
-                   "the lateral forces do not: Y of the leading outer wheel 16.1 kN on slab track against 17.5 kN on "
-                   "rigid track, other wheels up to 2.45 kN apart (ws2.right, against 2.15 kN allowed); the rails "
+@pytest.mark.xfail(strict=True, reason="known failure: the mean wheel loads in the circle agree (within 0.2 kN), "
+                   "the lateral forces do not: Y of the leading outer wheel 16.4 kN on slab track against 17.5 kN on "
+                   "rigid track, other wheels up to 2.4 kN apart (ws2.right, against 2.15 kN allowed); the rails "
                    "roll by 5-9 mrad on the assumed fastener roll stiffness, and with it x3 and x10 the largest "
-                   "difference falls to 1.06 and 0.63 kN (docs/engine.md, Known limits)")
+                   "difference falls to 1.10 and 0.56 kN (docs/engine.md, Known limits)")
 def test_curving_forces_on_slab_track_agree_with_rigid_track():
     """The metro car through R = 400 m (Yang et al. 2022): the quasi-static curving forces in the circle hardly
     depend on the track's flexibility (its rails deflect by about a millimetre under a 50 kN wheel and a fraction
