@@ -103,12 +103,13 @@ def conical_wheel_table(r0: float, conicity: float, half_spacing: float, rail_ra
                         dy_range=(-0.02, 0.02), n_dy=81, roll_range=(-0.02, 0.02), n_roll=5) -> ContactTable:
     """The cone on a knife edge as a :class:`ContactTable` with a lateral and a roll axis.
 
-    The roll axis holds the closed form's own roll dependence (the gap is bilinear in displacement and roll, so
-    the table interpolates it exactly); the first-order roll correction a table without a roll axis applies is
-    that of a wheel profile on a rail profile, not of this idealised knife edge.
+    The roll axis holds the closed form's own roll dependence (the gap is bilinear in displacement and roll);
+    with linear weights between its slices the table reproduces it exactly (the first-order roll correction of a
+    wheel profile on a rail profile, which is not this idealised knife edge's, cancels between two slices).
     """
     pair = _ConePair(ConicalWheelOnKnifeEdge(r0, conicity, rail_radius), half_spacing)
-    return ContactTable.build(pair, dy_range, n_dy, (0.0, 0.0), 1, roll_range=roll_range, n_roll=n_roll)
+    return ContactTable.build(pair, dy_range, n_dy, (0.0, 0.0), 1, roll_range=roll_range, n_roll=n_roll,
+                              roll_weight="linear")
 
 
 def metro_car_at_rest_state(start_s: float = 10.0):

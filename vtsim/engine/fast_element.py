@@ -205,6 +205,7 @@ def _element_core(position, rotation, velocity, omega, centre, s, origin, rot, i
     D = tab_dims.shape[0]          # the table's axes among dy and yaw with more than one node
     r0 = tab_f[3 * D]
     roll0, inv_hroll, h_roll, n_roll = tab_f[3 * D + 1], tab_f[3 * D + 2], tab_f[3 * D + 3], int(tab_f[3 * D + 4])
+    linear_roll = tab_f[3 * D + 5] > 0.5   # ContactTable.roll_weight == "linear"
     m = st.shape[3]
     X = np.empty(2)
     ti = np.empty(2)
@@ -260,7 +261,9 @@ def _element_core(position, rotation, velocity, omega, centre, s, origin, rot, i
         if n_roll > 1:
             u = (phi_p - roll0) * inv_hroll
             j_roll = min(max(int(math.floor(u)), 0), n_roll - 2)
-            t_roll = _slice_weight(min(max(u - j_roll, 0.0), 1.0))
+            t_roll = min(max(u - j_roll, 0.0), 1.0)
+            if not linear_roll:
+                t_roll = _slice_weight(t_roll)
         for sl in range(2):
             if (t_roll == 0.0 and sl == 1) or (t_roll == 1.0 and sl == 0):
                 continue   # a slice of weight 0: not read (it may lie beyond the table's dy range)
@@ -1166,7 +1169,7 @@ class FastElement:
         h_roll = float(roll[1] - roll[0]) if roll.size > 1 else 0.0
         self.tab_f = np.array(inv + [lo[k] * inv[k] for k in range(D)] + [float(axes[d].size - 1) for d in dims]
                               + [table.nominal_radius, float(roll[0]), 1.0 / h_roll if h_roll else 0.0, h_roll,
-                                 float(roll.size)])
+                                 float(roll.size), float(table.roll_weight == "linear")])
         self.packed = table._packed
         if self.packed.shape[1] != N_SLOTS * len(_TABLE_FIELDS) or self.packed.dtype != np.float64:
             raise RuntimeError("unexpected contact table array layout")

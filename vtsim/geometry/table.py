@@ -226,6 +226,8 @@ class ContactTable:
     nominal_radius, wheel_offset, nominal_height, wheel_half_spacing : float, m
         Placement of the pair the table was built from (the reference point ``W`` of the wheel in the pair frame is
         ``(0, wheel_offset + dy, nominal_height + dz)``).
+    roll_weight : str
+        ``"ramp"`` or ``"linear"``: the weights between roll slices (:meth:`build`).
     """
 
     def __init__(self, dy, yaw, roll, packed, strips, meta):
@@ -240,6 +242,7 @@ class ContactTable:
         self.nominal_height = float(meta["nominal_height"])
         self.wheel_half_spacing = float(meta["wheel_half_spacing"])
         self.n_strips = int(meta["n_strips"])
+        self.roll_weight = str(meta.get("roll_weight", "ramp"))
         self._strides = np.array([len(self.yaw) * len(self.roll), len(self.roll), 1])
         self._kind = np.broadcast_to(np.arange(N_SLOTS), (64, N_SLOTS))  # read-only view, shared
         self._kind.flags.writeable = False
@@ -247,7 +250,8 @@ class ContactTable:
 
     # --- building ------------------------------------------------------------------------------------------
     @classmethod
-    def build(cls, pair, dy_range, n_dy, yaw_range, n_yaw, *, roll_range=None, n_roll=1, chunk=2000):
+    def build(cls, pair, dy_range, n_dy, yaw_range, n_yaw, *, roll_range=None, n_roll=1, chunk=2000,
+              roll_weight="ramp"):
         """Tabulate ``pair.contact_points`` on the grid (dz = 0, rail roll = 0).
 
         Parameters
@@ -261,6 +265,10 @@ class ContactTable:
             Roll range of an optional roll axis with ``n_roll`` nodes; None (default) for no roll axis.
         chunk : int
             Wheels per direct evaluation while building (memory bound).
+        roll_weight : {"ramp", "linear"}
+            How the two roll slices around a roll are weighted (module docstring): ``"ramp"`` (:func:`slice_weight`,
+            for wheel and rail profiles) or ``"linear"``, which reproduces fields linear in roll exactly whatever
+            the first-order correction does (for closed-form geometries such as a cone on a knife edge).
 
         Returns
         -------
@@ -271,6 +279,8 @@ class ContactTable:
             raise ValueError(f"build_table: n_dy={n_dy!r}, expected >= 2")
         yaw = _grid("yaw", yaw_range, n_yaw)
         roll = np.array([0.0]) if roll_range is None else _grid("roll", roll_range, n_roll)
+        if roll_weight not in ("ramp", "linear"):
+            raise ValueError(f"build_table: roll_weight={roll_weight!r}, expected 'ramp' or 'linear'")
         if roll_range is None and n_roll != 1:
             raise ValueError(f"build_table: n_roll={n_roll!r} needs a roll_range")
         D, Y, R = np.meshgrid(dy, yaw, roll, indexing="ij")
@@ -288,7 +298,7 @@ class ContactTable:
         meta = dict(format=_FORMAT, nominal_radius=pair.nominal_radius, wheel_offset=pair.wheel_offset,
                     nominal_height=pair.nominal_height, wheel_half_spacing=pair.wheel_half_spacing,
                     n_strips=pair.n_strips, wheel=pair.wheel.name, rail=pair.rail.name, gauge=pair.gauge,
-                    back_to_back=pair.back_to_back, rail_inclination=pair.rail_inclination)
+                    back_to_back=pair.back_to_back, rail_inclination=pair.rail_inclination, roll_weight=roll_weight)
         return cls(dy, yaw, roll, packed, strips, meta)
 
     @staticmethod
@@ -390,7 +400,9 @@ class ContactTable:
             # by slot (_combine_slices)
             u = (np.broadcast_to(phi, (n,)) - self.roll[0]) / (self.roll[1] - self.roll[0])
             j = np.clip(np.floor(u).astype(np.intp), 0, self.roll.size - 2)
-            t = slice_weight(np.clip(u - j, 0.0, 1.0))
+            t = np.clip(u - j, 0.0, 1.0)
+            if self.roll_weight != "linear":
+                t = slice_weight(t)
             ra, sa = self._read_slice(dy_r, yaw, j, phi - self.roll[j], n, strips)
             rb, sb = self._read_slice(dy_r, yaw, j + 1, phi - self.roll[j + 1], n, strips)
             res, st = _combine_slices(ra, sa, rb, sb, t)
