@@ -29,9 +29,10 @@ interpolated bilinearly in ``dy`` and yaw, slot by slot, and corrected for the r
     one slice holds is taken from it while it is the nearer) with the weight :func:`slice_weight`: the nearer
     slice alone within a quarter of the spacing of its node, a smooth ramp between. So the roll is taken to first
     order over at most ``h / 2`` (the contact's position and angle err like ``c |phi - phi_j|``, the gap like
-    ``c' (phi - phi_j)^2``), and near roll 0 the table reads as one without slices. Beyond the axis: its end slice
-    alone. On S1002 / 60E1 at 3-10 mrad and 5 mrad slices (``benchmarks/bench_geometry.py``, figures in
-    docs/geometry.md) the median errors of contact angle and gap fall several times against first order from roll
+    ``c' (phi - phi_j)^2``), and near roll 0 the table reads as one without slices (``roll_weight="linear"``
+    blends linearly instead, exact for fields linear in roll). Beyond the axis: its end slice alone. On S1002 /
+    60E1 at 3-10 mrad and 5 mrad slices (``benchmarks/bench_geometry.py``, figures in docs/geometry.md) the
+    median errors of contact angle and gap fall several times against first order from roll
     0 (``tests/test_geometry_table.py``). Plain multilinear interpolation along roll would lose a slot wherever it
     appears between two roll nodes: at the flange, the roll's lateral shift ``phi r0`` is 2.3 mm per 5 mrad.
 
