@@ -180,3 +180,56 @@ def test_track_plot_is_written_on_flexible_track(ballast_run, tmp_path):
     _, r = ballast_run
     files = plot_results(r, tmp_path)
     assert tmp_path / "track_under_wheels.png" in files and (tmp_path / "track_under_wheels.png").stat().st_size > 0
+
+
+@pytest.mark.parametrize("track", ["slab_floating", "ballast_uic54"])
+def test_coupling_jacobian_matches_finite_differences_within_a_step(tmp_path, monkeypatch, track):
+    """The Jacobian of the vehicle object on flexible track (the wheels' coupling to their track coordinates and the
+    track's stiffness over the step), taken inside a running step, against central finite differences of the
+    generalised forces at the same state. Reference: Exudyn's Jacobian ``-(f_q dQ/dq + f_v dQ/dq_t)`` with
+    ``f_v = f_q gamma / (h beta)``; the track coordinates' rates follow from the coordinates by that rate, so their
+    columns are ``-dQ/dX`` whole. What the coupling leaves out (the change of the contacts' arms about the rail axis)
+    is small: the blocks in the track coordinates' rows and columns agree within 2 % (measured on tangent track at
+    60 km/h: 0.03-0.23 % on the slab track, 0.27-0.45 % on the ballasted track)."""
+    from vtsim.engine.model import VehicleModel
+
+    captured = {}
+    original = VehicleModel.force_jacobian
+
+    def capture(self, t, q, q_t, f_q=1.0, f_v=1.0):
+        jac = original(self, t, q, q_t, f_q, f_v)
+        if "jac" not in captured and t > 0.0 and self.track.step_rate() is not None:
+            q0, v0 = np.array(q, dtype=float), np.array(q_t, dtype=float)
+            n = q0.size
+            nv = 6 * self.n_bodies
+            rate = self.track.step_rate()
+
+            def gf(a, b):
+                return np.array(self.generalized_forces(t, a, b))
+
+            fd = np.zeros((n, n))
+            for j in range(n):
+                h = 1e-7 if (j >= nv or j % 6 < 3) else 1e-6
+                e = np.zeros(n)
+                e[j] = h
+                fd[:, j] = -(gf(q0 + e, v0) - gf(q0 - e, v0)) / (2 * h)
+                if j < nv:   # the track coordinates' own rates do not enter: the track's method gives them
+                    e = np.zeros(n)
+                    e[j] = 1e-5
+                    fd[:, j] -= rate * (gf(q0, v0 + e) - gf(q0, v0 - e)) / 2e-5
+            gf(q0, v0)   # the state of this evaluation back for the run
+            captured.update(jac=original(self, t, q0, v0, 1.0, rate), fd=fd, nv=nv, rate=rate)
+            self._evaluated = None
+        return jac
+
+    monkeypatch.setattr(VehicleModel, "force_jacobian", capture)
+    res = simulate(_scenario(tmp_path, track), duration=0.04)
+    assert res.status == "completed" and "jac" in captured
+    jac, fd, nv = captured["jac"], captured["fd"], captured["nv"]
+    blocks = {"track x track": (slice(nv, None), slice(nv, None)),
+              "track x vehicle": (slice(nv, None), slice(None, nv)),
+              "vehicle x track": (slice(None, nv), slice(nv, None))}
+    for what, (rows, cols) in blocks.items():
+        a, b = jac[rows, cols], fd[rows, cols]
+        err = np.linalg.norm(a - b) / np.linalg.norm(b)
+        assert err < 0.02, (what, err)

@@ -1215,45 +1215,72 @@ class FastElement:
             When a wheel leaves the contact table or its state is not finite, naming the wheel and the values.
         """
         el = self.element
-        position = np.ascontiguousarray(position, dtype=float)
-        rotation = np.ascontiguousarray(rotation, dtype=float)
-        velocity = np.ascontiguousarray(velocity, dtype=float)
-        omega = np.ascontiguousarray(omega, dtype=float)
-        nw = self.n_wheels
-        guess = el._s_guess
-        if guess is None or len(guess) != nw:
-            guess = position[self.w_body, 0] + rotation[self.w_body, 0, 1] * self.w_f[:, 1]
-        motion = el.rail_motion
-        if el.irregularity is not None or motion is not None or offset_delta is not None:
-            # the rail offsets are evaluated by their own code at the projected arc lengths; the element kernel
-            # repeats the projection from the same guess (identical result)
-            _, s, _, _ = project_kernel(position, rotation, guess, self.w_body, self.w_f, self.trk, self.trk_p)
-            irr = np.zeros((N_IRR, nw))
-            if el.irregularity is not None:
-                irr[:4] = el.irregularity.rail_offsets(s, el.wheels.side)
-            if motion is not None:
-                motion.add_offsets(s, irr)
-            if offset_delta is not None:
-                irr += offset_delta
+        position, rotation, velocity, omega, guess = self._state(position, rotation, velocity, omega)
+        irr = self._rail_offsets(position, rotation, guess)
+        if offset_delta is not None:
+            irr = offset_delta if irr is None else irr + offset_delta
+        if irr is not None:
             out = element_kernel(position, rotation, velocity, omega, guess, irr, True, self.cf, self.ci, *self.work)
         else:
             out = element_kernel(position, rotation, velocity, omega, guess, self.no_irr, False, self.cf, self.ci,
                                  *self.work)
-        nb = position.shape[0]
+        last = self._last(out, position.shape[0])
+        el._s_guess = last["s"]
+        fm = out[last._layout[0]:last._layout[1]].reshape(2, -1, 3)
+        if distributions:
+            last.solve_patches(distributions=True)
+        return fm[0], fm[1], last
+
+    def evaluate_perturbed(self, position, rotation, velocity, omega, deltas):
+        """The :class:`FastLast` of one evaluation for each rail-offset perturbation in ``deltas`` (each
+        (N_IRR, W), added to the offsets as ``offset_delta`` of :meth:`evaluate`), the offsets themselves evaluated
+        once; the element's arc-length guess is left as it was."""
+        position, rotation, velocity, omega, guess = self._state(position, rotation, velocity, omega)
+        irr = self._rail_offsets(position, rotation, guess)
+        lasts = []
+        for delta in deltas:
+            d = delta if irr is None else irr + delta
+            out = element_kernel(position, rotation, velocity, omega, guess, d, True, self.cf, self.ci, *self.work)
+            lasts.append(self._last(out, position.shape[0]))
+        return lasts
+
+    def _state(self, position, rotation, velocity, omega):
+        position = np.ascontiguousarray(position, dtype=float)
+        rotation = np.ascontiguousarray(rotation, dtype=float)
+        velocity = np.ascontiguousarray(velocity, dtype=float)
+        omega = np.ascontiguousarray(omega, dtype=float)
+        guess = self.element._s_guess
+        if guess is None or len(guess) != self.n_wheels:
+            guess = position[self.w_body, 0] + rotation[self.w_body, 0, 1] * self.w_f[:, 1]
+        return position, rotation, velocity, omega, guess
+
+    def _rail_offsets(self, position, rotation, guess):
+        """The rail offsets (N_IRR, W) of the irregularity and the flexible track's rail motion at the wheels, or
+        None without either."""
+        el = self.element
+        motion = el.rail_motion
+        if el.irregularity is None and motion is None:
+            return None
+        # evaluated by their own code at the projected arc lengths; the element kernel repeats the projection from
+        # the same guess (identical result)
+        _, s, _, _ = project_kernel(position, rotation, guess, self.w_body, self.w_f, self.trk, self.trk_p)
+        irr = np.zeros((N_IRR, self.n_wheels))
+        if el.irregularity is not None:
+            irr[:4] = el.irregularity.rail_offsets(s, el.wheels.side)
+        if motion is not None:
+            motion.add_offsets(s, irr)
+        return irr
+
+    def _last(self, out, nb):
+        """The :class:`FastLast` of the element kernel's output ``out`` (raises its failure, if any)."""
+        nw = self.n_wheels
         layout = self._layouts.get(nb)
         if layout is None:
             layout = self._layouts[nb] = tuple(int(v) for v in output_layout(nb, nw, self.m))
         if out[0] != OK:
             self._raise(int(out[0]), int(out[1]), out, layout)
         o_fm, o_wh, o_rot, o_sc, o_vec, o_st, end = layout
-        wh = out[o_wh:o_rot].reshape(7, nw)
-        s = wh[WH_S]
-        el._s_guess = s
-        fm = out[o_fm:o_wh].reshape(2, -1, 3)
-        last = FastLast(self, out, s, layout)
-        if distributions:
-            last.solve_patches(distributions=True)
-        return fm[0], fm[1], last
+        return FastLast(self, out, out[o_wh:o_rot].reshape(7, nw)[WH_S], layout)
 
     def _raise(self, status, wheel, out, layout):
         o_fm, o_wh, o_rot, o_sc, o_vec, o_st, end = layout

@@ -570,11 +570,14 @@ class VehicleModel:
         steps = (p["displacement"], p["displacement"], p["roll"], p["velocity"], p["velocity"])
         sens_f = np.empty((nw, 3, 5))
         sens_m = np.empty((nw, 3, 5))
-        for j, (row, h) in enumerate(zip(rows, steps)):
+        deltas = []
+        for row, h in zip(rows, steps):
             delta = np.zeros((fe.N_IRR, nw))
             delta[row] = h
-            el._s_guess = s_guess
-            _, _, perturbed = el.fast.evaluate(position, rotation, velocity, omega, offset_delta=delta)
+            deltas.append(delta)
+        el._s_guess = s_guess
+        for j, (perturbed, h) in enumerate(zip(el.fast.evaluate_perturbed(position, rotation, velocity, omega,
+                                                                          deltas), steps)):
             f1, m1 = wheel_loads(perturbed, position)
             sens_f[:, :, j] = (f1 - f0) / h
             sens_m[:, :, j] = (m1 - m0) / h

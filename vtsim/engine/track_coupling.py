@@ -40,7 +40,8 @@ import numpy as np
 
 from vtsim._jit import kernel
 from vtsim.engine.fast_element import (IRR_DY, IRR_DZ, IRR_ROLL, IRR_SLOPE_Y, IRR_SLOPE_Z, IRR_VY, IRR_VZ,
-                                       N_IRR, V_CP_POSITION, V_FORCE_GLOBAL, WH_DY, WH_DZ)
+                                       N_IRR, SC_SPIN_MOMENT, V_CP_POSITION, V_FORCE_GLOBAL, V_NORMAL_GLOBAL,
+                                       V_POSITION_GLOBAL, WH_DY, WH_DZ, _right_jacobian)
 from vtsim.engine.track_integrator import TrackIntegrator
 from vtsim.track.rail_kernels import compliance_kernel, condensed_rail_kernel
 
@@ -247,21 +248,6 @@ class TrackCoupling:
         self._interpolation(s, irr)
         return irr
 
-    def _arms(self, fast, out, layout):
-        """Force-weighted arm (lateral, vertical) of each wheel's contacts about its rail's beam axis, m."""
-        o_fm, o_wh, o_rot, o_sc, o_vec, o_st, end = layout
-        nw = len(self.side)
-        wh = out[o_wh:o_rot].reshape(7, nw)
-        vec = out[o_vec:o_st].reshape(5, nw, -1, 3)
-        cp = vec[V_CP_POSITION]                       # pair coordinates, relative to the wheel centre
-        # track axes: the pair's y is mirrored for a right wheel; dy is already in track axes
-        # the wheel's dy is relative to the rolled rail (it holds the roll's arm, see condensed_rail_kernel); the
-        # contact positions are in track axes
-        arm_y = self.side[:, None] * cp[:, :, 1] + (wh[WH_DY] - (self.nominal_height + self.structure.head_height)
-                                                    * self._rail_roll())[:, None]
-        arm_z = cp[:, :, 2] + (wh[WH_DZ] + self.nominal_height)[:, None] + self.structure.head_height
-        return arm_y, arm_z, vec[V_FORCE_GLOBAL]
-
     def rail_loads(self, last):
         """The equations of the track coordinates (3 W,), N and N m: the loads of the wheels on the rails (each
         wheel's lateral and vertical force and the moment about the rail axis of its contact forces at their
@@ -282,25 +268,9 @@ class TrackCoupling:
         N m/rad (None without a step)."""
         return self._S_inv
 
-    def offset_map(self):
-        """Per wheel, how the perturbed offset rows depend on the wheel's track coordinates (v, w, phi): (W, 3, 3)
-        for the displacements (head lateral with the roll's arm to the wheel, vertical, roll), and the velocity rows
-        (head lateral, vertical), as in :func:`vtsim.track.rail_kernels.condensed_rail_kernel`."""
-        nw = len(self.side)
-        h = self.structure.head_height
-        B = np.zeros((nw, 3, 3))
-        B[:, 0, 0] = 1.0
-        B[:, 0, 2] = -(h + self.nominal_height)
-        B[:, 1, 1] = 1.0
-        B[:, 2, 2] = 1.0
-        Bv = np.zeros((nw, 2, 3))
-        Bv[:, 0, 0] = 1.0
-        Bv[:, 0, 2] = -h
-        Bv[:, 1, 1] = 1.0
-        return B, Bv
-
     def jacobian_blocks(self, last, position, rotation, q_bodies, sens_f, sens_m, f_q: float, f_v: float):
-        """Coupling blocks of the Jacobian of the left-hand side, ``-(f_q dQ/dq + f_v dQ/dq_t)``.
+        """Coupling blocks of the Jacobian of the left-hand side, ``-(f_q dQ/dq + f_v dQ/dq_t)``
+        (:func:`coupling_jacobian_kernel`, one compiled call).
 
         Each wheel's contact loads depend on the motion of its rail relative to the wheel: the offsets
         ``r = (head lateral, vertical, roll)`` of the rail and the velocity ``u = (lateral, vertical)`` of its
@@ -328,83 +298,16 @@ class TrackCoupling:
         J_rw : (W, 3, 6) track coordinate rows x wheel body columns
         J_rr : (W, 3, 3)
         """
-        out, layout = last._out, last._layout
         nw = len(self.side)
-        o_rot, o_sc = layout[2], layout[3]
-        T = out[o_rot:o_sc].reshape(nw, 3, 3)                          # track axes (columns), per wheel
-        body = last._fast.w_body
-        R = rotation[body]
-        arm_y, arm_z, f_global = self._arms(last._fast, out, layout)
-        fn = np.abs(f_global[:, :, 2]) + 1e-9
-        wsum = fn.sum(axis=1)
-        ay = np.sum(arm_y * fn, axis=1) / wsum
-        az = np.sum(arm_z * fn, axis=1) / wsum
-        Tyz = T[:, :, 1:3]                                               # (W, 3, 2)
-        # wheel body loads as generalised forces: global force, body-frame moment
-        Rt_sm = np.einsum("wgi,wgc->wic", R, sens_m)                      # (W, 3, 5)
-        S_gen = np.concatenate([sens_f, Rt_sm], axis=1)                  # (W, 6, 5)
-        # wheel body coordinates -> the wheel's own offsets (translation, then rotation vector)
-        a_w = self._centre_arm(last, position, body)                     # taping-line centre - body centre
-        a_c = self._contact_arm(last, position, body, f_global)          # loaded contact - body centre
-        Jr = _right_jacobians(q_bodies.reshape(-1, 6)[body, 3:])          # (W, 3, 3)
-        RJ = np.einsum("wij,wjk->wik", R, Jr)                             # global rotation per coordinate
-        C = np.zeros((nw, 3, 6))
-        for row, axis in ((0, 1), (1, 2)):
-            t = T[:, :, axis]
-            C[:, row, :3] = t
-            C[:, row, 3:] = np.einsum("wg,wgk->wk", np.cross(a_w, t), RJ)
-        C[:, 2, 3:] = np.einsum("wg,wgk->wk", T[:, :, 0], RJ)
-        D = np.zeros((nw, 2, 6))                                          # wheel velocity -> contact velocity
-        for row, axis in ((0, 1), (1, 2)):
-            t = T[:, :, axis]
-            D[:, row, :3] = t
-            D[:, row, 3:] = np.einsum("wg,wgk->wk", np.cross(a_c, t), R)   # q_t holds the body-frame omega
-        # a wheel's motion is its rail's opposite: dF/dq_wheel = -S C; the force's part, before the rail's H^T
-        SC = np.einsum("wgr,wrk->wgk", sens_f[:, :, :3], C)               # (W, 3, 6)
-        SD = np.einsum("wgr,wrk->wgk", sens_f[:, :, 3:], D)
-        B, Bv = self.offset_map()
-        # the loads on the rail (Fy, Fz, Mx) = H^T (y, z of the force on the rail)
-        H = np.zeros((nw, 2, 3))
-        H[:, 0, 0] = 1.0
-        H[:, 0, 2] = -az
-        H[:, 1, 1] = 1.0
-        H[:, 1, 2] = ay
-        Jwr = -(f_q * np.einsum("wcr,wrj->wcj", S_gen[:, :, :3], B)
-                + f_v * np.einsum("wcr,wrj->wcj", S_gen[:, :, 3:], Bv))
-        HT = np.einsum("wci,wgc->wig", H, Tyz)                            # (W, 3, 3): H^T Tyz^T
-        dQr_dq = -np.einsum("wig,wgr,wrj->wij", HT, sens_f[:, :, :3], B)
-        dQr_dqt = -np.einsum("wig,wgr,wrj->wij", HT, sens_f[:, :, 3:], Bv)
-        Jrr = -(f_q * dQr_dq + f_v * dQr_dqt)
-        Jrw = -(f_q * np.einsum("wig,wgk->wik", HT, SC) + f_v * np.einsum("wig,wgk->wik", HT, SD))
+        o_fm, o_wh, o_rot, o_sc, o_vec, o_st, end = last._layout
+        Jwr, Jrw, Jrr = np.zeros((nw, 6, 3)), np.zeros((nw, 3, 6)), np.zeros((nw, 3, 3))
+        coupling_jacobian_kernel(last._out, o_wh, o_rot, o_vec, o_st, last._fast.w_body, self.side,
+                                 self.nominal_height, self.structure.head_height, self._rail_roll(),
+                                 np.ascontiguousarray(position, dtype=float),
+                                 np.ascontiguousarray(rotation, dtype=float),
+                                 np.ascontiguousarray(q_bodies, dtype=float), np.ascontiguousarray(sens_f),
+                                 np.ascontiguousarray(sens_m), float(f_q), float(f_v), Jwr, Jrw, Jrr)
         return Jwr, Jrw, Jrr
-
-    @staticmethod
-    def _centre_arm(last, position, body):
-        """Reference point of each wheel (taping-line centre) relative to its body's centre, global (W, 3)."""
-        from vtsim.engine.fast_element import V_CP_POSITION, V_POSITION_GLOBAL
-
-        out, layout = last._out, last._layout
-        nw = len(body)
-        o_rot, o_sc = layout[2], layout[3]
-        T = out[o_rot:o_sc].reshape(nw, 3, 3)
-        vec = out[layout[4]:layout[5]].reshape(5, nw, -1, 3)
-        side = last._fast.w_f[:, 0]
-        cp = vec[V_CP_POSITION][:, 0].copy()
-        cp[:, 1] *= side
-        centre = vec[V_POSITION_GLOBAL][:, 0] - np.einsum("wij,wj->wi", T, cp)
-        return centre - position[body]
-
-    @staticmethod
-    def _contact_arm(last, position, body, f_global):
-        """Normal-force-weighted contact position of each wheel relative to its body's centre, global (W, 3)."""
-        from vtsim.engine.fast_element import V_POSITION_GLOBAL
-
-        out, layout = last._out, last._layout
-        nw = len(body)
-        vec = out[layout[4]:layout[5]].reshape(5, nw, -1, 3)
-        weight = np.abs(f_global[:, :, 2]) + 1e-12
-        p = np.sum(vec[V_POSITION_GLOBAL] * weight[:, :, None], axis=1) / weight.sum(axis=1)[:, None]
-        return p - position[body]
 
     def channels(self):
         """Track channels under each wheel at the end of the last step, one row each
@@ -413,36 +316,179 @@ class TrackCoupling:
 
 
 
-def _right_jacobians(theta):
-    """Right Jacobians of rotation vectors (n, 3) -> (n, 3, 3), as ``vtsim.engine.fast_element._right_jacobian``:
-    the body-frame rotation increment of a change of the rotation-vector coordinates."""
-    theta = np.asarray(theta, dtype=float)
-    a2 = np.sum(theta * theta, axis=1)
-    a = np.sqrt(a2)
-    small = a < 1e-6
-    safe = np.where(small, 1.0, a)
-    c1 = np.where(small, 0.5 - a2 / 24.0, (1.0 - np.cos(safe)) / safe ** 2)
-    c2 = np.where(small, 1.0 / 6.0 - a2 / 120.0, (safe - np.sin(safe)) / safe ** 3)
-    x, y, z = theta[:, 0], theta[:, 1], theta[:, 2]
-    K = np.zeros((len(theta), 3, 3))
-    K[:, 0, 1], K[:, 0, 2], K[:, 1, 0], K[:, 1, 2], K[:, 2, 0], K[:, 2, 1] = -z, y, z, -x, -y, x
-    K2 = np.einsum("nij,njk->nik", K, K)
-    return np.eye(3)[None] - c1[:, None, None] * K + c2[:, None, None] * K2
-
-
 def wheel_loads(last, position):
     """Total contact force and moment about the body centre of each wheel (global, (W, 3) each)."""
-    from vtsim.engine.fast_element import SC_SPIN_MOMENT, V_NORMAL_GLOBAL, V_POSITION_GLOBAL
-
-    out, layout = last._out, last._layout
     fast = last._fast
-    nw = fast.n_wheels
-    vec = out[layout[4]:layout[5]].reshape(5, nw, -1, 3)
-    sc = out[layout[3]:layout[4]].reshape(-1, nw, vec.shape[2])
-    f = vec[V_FORCE_GLOBAL]
-    arm = vec[V_POSITION_GLOBAL] - position[fast.w_body][:, None, :]
-    m = np.cross(arm, f) + sc[SC_SPIN_MOMENT][:, :, None] * vec[V_NORMAL_GLOBAL]
-    return f.sum(axis=1), m.sum(axis=1)
+    o_fm, o_wh, o_rot, o_sc, o_vec, o_st, end = last._layout
+    f, m = np.zeros((fast.n_wheels, 3)), np.zeros((fast.n_wheels, 3))
+    wheel_loads_kernel(last._out, o_sc, o_vec, o_st, fast.w_body, np.ascontiguousarray(position, dtype=float), f, m)
+    return f, m
+
+
+@kernel
+def wheel_loads_kernel(out, o_sc, o_vec, o_st, w_body, position, f, m):
+    """:func:`wheel_loads` from the element's flat output (:func:`vtsim.engine.fast_element.output_layout`) into
+    ``f`` and ``m`` (W, 3): the sums over each wheel's contacts of the force and of its moment about the body's
+    centre, with the spin moment about the contact normal."""
+    nw = w_body.shape[0]
+    K = (o_st - o_vec) // (15 * nw)
+    vec = out[o_vec:o_st].reshape((5, nw, K, 3))
+    sc = out[o_sc:o_vec].reshape((-1, nw, K))
+    for w in range(nw):
+        b = w_body[w]
+        for i in range(3):
+            f[w, i] = 0.0
+            m[w, i] = 0.0
+        for k in range(K):
+            fc = vec[V_FORCE_GLOBAL, w, k]
+            pc = vec[V_POSITION_GLOBAL, w, k]
+            nc = vec[V_NORMAL_GLOBAL, w, k]
+            a0 = pc[0] - position[b, 0]
+            a1 = pc[1] - position[b, 1]
+            a2 = pc[2] - position[b, 2]
+            mz = sc[SC_SPIN_MOMENT, w, k]
+            f[w, 0] += fc[0]
+            f[w, 1] += fc[1]
+            f[w, 2] += fc[2]
+            m[w, 0] += (a1 * fc[2] - a2 * fc[1]) + mz * nc[0]
+            m[w, 1] += (a2 * fc[0] - a0 * fc[2]) + mz * nc[1]
+            m[w, 2] += (a0 * fc[1] - a1 * fc[0]) + mz * nc[2]
+
+
+@kernel
+def coupling_jacobian_kernel(out, o_wh, o_rot, o_vec, o_st, w_body, side, nominal_height, head_height, rail_roll,
+                             position, rotation, q_bodies, sens_f, sens_m, f_q, f_v, Jwr, Jrw, Jrr):
+    """The blocks of :meth:`TrackCoupling.jacobian_blocks` into ``Jwr`` (W, 6, 3), ``Jrw`` (W, 3, 6), ``Jrr``
+    (W, 3, 3), per wheel:
+
+    * the offsets ``r`` the wheel's track coordinates ``X = (v, w, phi)`` move: ``r = B X``, the head's lateral
+      offset with the roll's arm to the wheel (``-(head height + nominal height) phi``), and the material
+      velocities ``u = Bv X_t`` (the head's, ``-head height phi_t``), as in
+      :func:`vtsim.track.rail_kernels.condensed_rail_kernel`;
+    * the wheel body's generalised loads (global force, body-frame moment ``R^T m``) take ``-(f_q S_r B + f_v S_u
+      Bv)``;
+    * a wheel body's motion moves the offsets the other way, through the track's lateral, vertical and roll axes
+      at its taping-line centre (``C``, the rotation coordinates through the right Jacobian of the rotation vector)
+      and the material velocities at its loaded contact (``D``, body-frame angular velocity);
+    * the loads on the rail, ``(Fy, Fz, Mx) = H^T`` (y, z of minus the wheel's force) with the normal-force-weighted
+      arms ``(ay, az)`` of the contacts about the rail's beam axis (their change left out).
+    """
+    nw = w_body.shape[0]
+    K = (o_st - o_vec) // (15 * nw)
+    T = out[o_rot:o_rot + 9 * nw].reshape((nw, 3, 3))   # track axes (columns) per wheel
+    wh = out[o_wh:o_rot].reshape((7, nw))
+    vec = out[o_vec:o_st].reshape((5, nw, K, 3))
+    Jr = np.empty((3, 3))
+    RJ = np.empty((3, 3))
+    C = np.empty((3, 6))
+    D = np.empty((2, 6))
+    B = np.zeros((3, 3))
+    Bv = np.zeros((2, 3))
+    H = np.zeros((2, 3))
+    HT = np.empty((3, 3))
+    S_gen = np.empty((6, 5))
+    SC = np.empty((3, 6))
+    SD = np.empty((3, 6))
+    a_w = np.empty(3)
+    a_c = np.empty(3)
+    cr = np.empty(3)
+    for w in range(nw):
+        b = w_body[w]
+        R = rotation[b]
+        Tw = T[w]
+        # force-weighted arms of the contacts about the rail's beam axis (the wheel's dy is relative to the rolled
+        # rail and holds the roll's arm; the contact positions are in pair coordinates, mirrored for a right wheel)
+        base_y = wh[WH_DY, w] - (nominal_height[w] + head_height) * rail_roll[w]
+        base_z = wh[WH_DZ, w] + nominal_height[w] + head_height
+        sw = 0.0
+        ay = 0.0
+        az = 0.0
+        sw_c = 0.0
+        for i in range(3):
+            a_c[i] = 0.0
+        for k in range(K):
+            fz = abs(vec[V_FORCE_GLOBAL, w, k, 2])
+            fn = fz + 1e-9
+            sw += fn
+            ay += (side[w] * vec[V_CP_POSITION, w, k, 1] + base_y) * fn
+            az += (vec[V_CP_POSITION, w, k, 2] + base_z) * fn
+            wc = fz + 1e-12
+            sw_c += wc
+            for i in range(3):
+                a_c[i] += vec[V_POSITION_GLOBAL, w, k, i] * wc
+        ay /= sw
+        az /= sw
+        # loaded contact and taping-line centre relative to the body's centre
+        cp0 = vec[V_CP_POSITION, w, 0, 0]
+        cp1 = side[w] * vec[V_CP_POSITION, w, 0, 1]
+        cp2 = vec[V_CP_POSITION, w, 0, 2]
+        for i in range(3):
+            a_c[i] = a_c[i] / sw_c - position[b, i]
+            a_w[i] = (vec[V_POSITION_GLOBAL, w, 0, i] - (Tw[i, 0] * cp0 + Tw[i, 1] * cp1 + Tw[i, 2] * cp2)
+                      - position[b, i])
+        # generalised loads of the wheel body: global force, body-frame moment
+        for c in range(5):
+            for i in range(3):
+                S_gen[i, c] = sens_f[w, i, c]
+                S_gen[3 + i, c] = R[0, i] * sens_m[w, 0, c] + R[1, i] * sens_m[w, 1, c] + R[2, i] * sens_m[w, 2, c]
+        _right_jacobian(q_bodies[6 * b + 3], q_bodies[6 * b + 4], q_bodies[6 * b + 5], Jr)
+        for i in range(3):
+            for k in range(3):
+                RJ[i, k] = R[i, 0] * Jr[0, k] + R[i, 1] * Jr[1, k] + R[i, 2] * Jr[2, k]
+        # wheel coordinates -> the rail's offsets seen by the wheel (C) and the velocities at the contact (D)
+        for row in range(2):
+            ax = row + 1
+            t0, t1, t2 = Tw[0, ax], Tw[1, ax], Tw[2, ax]
+            C[row, 0], C[row, 1], C[row, 2] = t0, t1, t2
+            D[row, 0], D[row, 1], D[row, 2] = t0, t1, t2
+            cr[0] = a_w[1] * t2 - a_w[2] * t1
+            cr[1] = a_w[2] * t0 - a_w[0] * t2
+            cr[2] = a_w[0] * t1 - a_w[1] * t0
+            for k in range(3):
+                C[row, 3 + k] = cr[0] * RJ[0, k] + cr[1] * RJ[1, k] + cr[2] * RJ[2, k]
+            cr[0] = a_c[1] * t2 - a_c[2] * t1
+            cr[1] = a_c[2] * t0 - a_c[0] * t2
+            cr[2] = a_c[0] * t1 - a_c[1] * t0
+            for k in range(3):
+                D[row, 3 + k] = cr[0] * R[0, k] + cr[1] * R[1, k] + cr[2] * R[2, k]
+        for k in range(3):
+            C[2, k] = 0.0
+            C[2, 3 + k] = Tw[0, 0] * RJ[0, k] + Tw[1, 0] * RJ[1, k] + Tw[2, 0] * RJ[2, k]
+        for g in range(3):
+            for k in range(6):
+                SC[g, k] = sens_f[w, g, 0] * C[0, k] + sens_f[w, g, 1] * C[1, k] + sens_f[w, g, 2] * C[2, k]
+                SD[g, k] = sens_f[w, g, 3] * D[0, k] + sens_f[w, g, 4] * D[1, k]
+        B[0, 0] = 1.0
+        B[0, 2] = -(head_height + nominal_height[w])
+        B[1, 1] = 1.0
+        B[2, 2] = 1.0
+        Bv[0, 0] = 1.0
+        Bv[0, 2] = -head_height
+        Bv[1, 1] = 1.0
+        H[0, 0] = 1.0
+        H[0, 2] = -az
+        H[1, 1] = 1.0
+        H[1, 2] = ay
+        for c in range(6):
+            for j in range(3):
+                Jwr[w, c, j] = -(f_q * (S_gen[c, 0] * B[0, j] + S_gen[c, 1] * B[1, j] + S_gen[c, 2] * B[2, j])
+                                 + f_v * (S_gen[c, 3] * Bv[0, j] + S_gen[c, 4] * Bv[1, j]))
+        for i in range(3):
+            for g in range(3):
+                HT[i, g] = H[0, i] * Tw[g, 1] + H[1, i] * Tw[g, 2]
+        for i in range(3):
+            for j in range(3):
+                dq = 0.0
+                dqt = 0.0
+                for g in range(3):
+                    sb = sens_f[w, g, 0] * B[0, j] + sens_f[w, g, 1] * B[1, j] + sens_f[w, g, 2] * B[2, j]
+                    sbv = sens_f[w, g, 3] * Bv[0, j] + sens_f[w, g, 4] * Bv[1, j]
+                    dq -= HT[i, g] * sb
+                    dqt -= HT[i, g] * sbv
+                Jrr[w, i, j] = -(f_q * dq + f_v * dqt)
+            for k in range(6):
+                Jrw[w, i, k] = -(f_q * (HT[i, 0] * SC[0, k] + HT[i, 1] * SC[1, k] + HT[i, 2] * SC[2, k])
+                                 + f_v * (HT[i, 0] * SD[0, k] + HT[i, 1] * SD[1, k] + HT[i, 2] * SD[2, k]))
 
 
 @kernel
