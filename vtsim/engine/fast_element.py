@@ -32,7 +32,7 @@ from vtsim.contact.patch_solver import (HERTZ, P_FORCE_X, P_FORCE_Y, P_FRICTION_
                                         solve_patch)
 from vtsim.engine.wheel_rail import MIN_CURVATURE
 from vtsim.geometry.contact_points import INACTIVE_FILL, N_SLOTS, ContactPoints
-from vtsim.geometry.table import _PACK, ContactTable
+from vtsim.geometry.table import _PACK, ContactTable, slice_weight
 from vtsim.vehicle.topology import SPINNING_KINDS
 
 # Columns of the packed contact table (vtsim.geometry.table._PACK) the kernel reads.
@@ -132,18 +132,6 @@ def project_kernel(position, rotation, s_guess, w_body, w_f, trk, trk_p):
                 break
         _track_frame(s[w], trk, s0, step, inv_step, n, origin[w], rot[w])
     return centre, s, origin, rot
-
-
-@kernel
-def _slice_weight(t):
-    """Weight of the second of two roll slices at the cell coordinate ``t`` in [0, 1] (as
-    :func:`vtsim.geometry.table.slice_weight`): 0 up to 0.25, 1 from 0.75, a cubic smoothstep between."""
-    x = (t - 0.25) * 2.0
-    if x <= 0.0:
-        return 0.0
-    if x >= 1.0:
-        return 1.0
-    return x * x * (3.0 - 2.0 * x)
 
 
 @kernel
@@ -253,7 +241,7 @@ def _element_core(position, rotation, velocity, omega, centre, s, origin, rot, i
         dy_p = side * dy
         phi_p = side * roll
         yaw_p = side * yaw
-        # the two roll slices around phi_p and the weight of the second (_slice_weight; one slice in a table
+        # the two roll slices around phi_p and the weight of the second (slice_weight; one slice in a table
         # without a roll axis, and beyond the roll axis its end slice alone); each slice is corrected to first
         # order from its own roll
         j_roll = 0
@@ -263,7 +251,7 @@ def _element_core(position, rotation, velocity, omega, centre, s, origin, rot, i
             j_roll = min(max(int(math.floor(u)), 0), n_roll - 2)
             t_roll = min(max(u - j_roll, 0.0), 1.0)
             if not linear_roll:
-                t_roll = _slice_weight(t_roll)
+                t_roll = slice_weight(t_roll)
         for sl in range(2):
             if (t_roll == 0.0 and sl == 1) or (t_roll == 1.0 and sl == 0):
                 continue   # a slice of weight 0: not read (it may lie beyond the table's dy range)

@@ -46,6 +46,7 @@ import json
 
 import numpy as np
 
+from vtsim._jit import kernel
 from vtsim.geometry.contact_points import INACTIVE_FILL, N_SLOTS, SCALAR_FIELDS, ContactPoints
 from vtsim.geometry.pair import _rot_x
 
@@ -162,15 +163,29 @@ def _extend_flange_onset(p, st, act, ghost, depth: int = 2):
         fl[dst] = True
 
 
+@kernel
 def slice_weight(t):
-    """Weight of the second of two roll slices at the cell coordinate ``t`` (array, in [0, 1]): 0 up to 0.25, 1
-    from 0.75, a cubic smoothstep between (continuous with its slope). Within a quarter of the spacing of a node
-    its slice alone is read, as a table without a roll axis reads its one node: there the first-order correction
-    errs little, and a share of a slice 5 mrad away would bring in the curvatures and radii of other points of the
-    profile (on the half car's wheel at rolls under 1 mrad, 95 % errors of curvature six times those of the node
-    alone)."""
-    x = np.clip((np.asarray(t, dtype=float) - 0.25) * 2.0, 0.0, 1.0)
+    """Weight of the second of two roll slices at the cell coordinate ``t`` in [0, 1]: 0 up to 0.25, 1 from 0.75,
+    a cubic smoothstep between (continuous with its slope). Within a quarter of the spacing of a node its slice
+    alone is read, as a table without a roll axis reads its one node: there the first-order correction errs little,
+    and a share of a slice 5 mrad away would bring in the curvatures and radii of other points of the profile (on
+    the half car's wheel at rolls under 1 mrad, 95 % errors of curvature six times those of the node alone). The
+    compiled element calls it per wheel, :meth:`ContactTable.contact_points` through :func:`_slice_weights`."""
+    x = (t - 0.25) * 2.0
+    if x <= 0.0:
+        return 0.0
+    if x >= 1.0:
+        return 1.0
     return x * x * (3.0 - 2.0 * x)
+
+
+@kernel
+def _slice_weights(t):
+    """:func:`slice_weight` of each entry of the array ``t``."""
+    out = np.empty(t.shape[0])
+    for i in range(t.shape[0]):
+        out[i] = slice_weight(t[i])
+    return out
 
 
 def _combine_slices(ra, sa, rb, sb, t):
@@ -403,7 +418,7 @@ class ContactTable:
             j = np.clip(np.floor(u).astype(np.intp), 0, self.roll.size - 2)
             t = np.clip(u - j, 0.0, 1.0)
             if self.roll_weight != "linear":
-                t = slice_weight(t)
+                t = _slice_weights(np.ascontiguousarray(t, dtype=float))
             ra, sa = self._read_slice(dy_r, yaw, j, phi - self.roll[j], n, strips)
             rb, sb = self._read_slice(dy_r, yaw, j + 1, phi - self.roll[j + 1], n, strips)
             res, st = _combine_slices(ra, sa, rb, sb, t)
