@@ -163,6 +163,28 @@ def test_patches_are_saved_where_asked(tmp_path):
     assert np.sum(ps.pressure[j] * ps.area[j]) == pytest.approx(ps.normal_force[j], rel=0.02)
 
 
+def test_patches_solved_in_batches_are_the_elements_own(monkeypatch):
+    # The recorder keeps the contact inputs of the asked samples and solves their distributions a batch at a time
+    # (here batches of 4 samples and a remainder of 3, for 11 stored samples of both leading wheels): each stored
+    # patch must be the one the element computed at its own sample, which the contact channels record.
+    from vtsim.engine.recorder import Recorder
+
+    monkeypatch.setattr(Recorder, "PATCH_BATCH", 4)
+    scenario = load_scenario("metro_curve_R400")
+    output = scenario.output.replace(patch_every=2, patch_distance=(0.0, 1.0), patch_wheels=("leading",))
+    results = simulate(scenario.with_settings(output=output), duration=0.02)
+    steps = np.asarray(results.patches["patch.step"])
+    assert list(steps) == list(range(0, 21, 2))
+    slots = results.patch_slots
+    for name in ("peak_pressure", "semi_axis_a", "semi_axis_b"):
+        stored = np.asarray(results.patches[f"patch.{name}"])       # (saved, patch slots)
+        recorded = np.asarray(results[f"contact.{name}"])[steps][:, slots]
+        loaded = recorded > 0
+        assert loaded.sum() >= 2 * len(steps)                       # both wheels on their treads at every one
+        np.testing.assert_allclose(stored[loaded], recorded[loaded], rtol=1e-9)
+        assert np.all(stored[~loaded] == 0)
+
+
 def test_traction_torque_is_transmitted_by_the_creep_forces():
     # The traction case of Yang et al. (2022): 4200 N m on every wheelset. In steady rolling the wheelset's spin
     # balance gives the longitudinal creep force of its two wheels: F = T / r (hand calculation, r = 0.42 m: 10.0 kN

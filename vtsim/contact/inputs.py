@@ -188,3 +188,22 @@ class ContactInput:
             v = getattr(self, f.name)
             kw[f.name] = None if v is None else np.asarray(v)[index]
         return ContactInput(**kw)
+
+    @classmethod
+    def concatenate(cls, inputs) -> "ContactInput":
+        """One input of the patches of ``inputs`` (a sequence of :class:`ContactInput` with the same fields set), in
+        their order: a batch for one call of :meth:`vtsim.contact.ContactModel.solve`."""
+        inputs = list(inputs)
+        if not inputs:
+            raise ValueError("ContactInput.concatenate: no inputs")
+        kw = {}
+        for f in fields(cls):
+            values = [getattr(i, f.name) for i in inputs]
+            given = [v is not None for v in values]
+            if not any(given):
+                kw[f.name] = None
+            elif not all(given):
+                raise ValueError(f"ContactInput.concatenate: {f.name} is given in some inputs and not in others")
+            else:
+                kw[f.name] = np.concatenate([np.atleast_1d(np.asarray(v)) for v in values])
+        return cls(**kw)

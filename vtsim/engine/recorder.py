@@ -8,8 +8,10 @@ costs 30-80 microseconds, a tenth to a fifth of one of its force evaluations (``
 stops early keeps everything computed until then, and to the contact slots that were in contact at least once.
 
 Patch distributions are stored only where asked (:class:`PatchOutput`): on every ``every``-th sample, within a
-window of distance, for some wheels. On those samples the loaded slots of those wheels are solved again by
-:meth:`vtsim.contact.ContactModel.solve` with their distributions (the element's own physics, to round-off).
+window of distance, for some wheels. On those samples the contact inputs of the loaded slots of those wheels are
+kept, and their patches are solved again by :meth:`vtsim.contact.ContactModel.solve` with their distributions (the
+element's own physics, to round-off), a batch of samples in one call (:attr:`Recorder.PATCH_BATCH`) and the rest
+when the channels are read: the Python work of a solve, about 1.5 ms, is then shared by many samples.
 
 A failure is named for what it is. A sample whose state or forces are not finite, or whose motion no vehicle can
 have (see :class:`PlausibleLimits`), is a *numerical divergence* (a time step too large for the stiffest mode, or a
@@ -494,6 +496,8 @@ class Recorder:
         self.patch_arrays: dict = {}
         self.patch_steps: list = []
         self._patch_ever = np.zeros(self._patch_slots.size, dtype=bool)
+        #: (sample, rows among the asked slots, ContactInput) of the samples whose distributions are not solved yet
+        self._patch_pending: list = []
 
     @property
     def last_s(self) -> float:
@@ -544,27 +548,49 @@ class Recorder:
         self._last_s = float(self._state[1])
         return None if code == OK else self._failure(t, int(code))
 
+    #: Samples whose patch inputs are kept before their distributions are solved in one call of the contact model
+    #: (the solve's Python work, about 1.5 ms a call, is then shared; the batch bounds the memory of its grids)
+    PATCH_BATCH = 64
+
     def _store_patches(self, i, last):
-        """Solve the loaded slots of the asked wheels again with their distributions and keep them (zeros where a
-        slot is not in contact)."""
+        """Keep the contact inputs of the loaded slots of the asked wheels at sample ``i``; their distributions are
+        solved again by the contact model a batch of samples at a time (:meth:`_solve_patches`), with the same
+        inputs and so the same patches as the element's."""
         live = np.asarray(last["live"])
         live = live[self._patch_mask[live]]
         if not live.size:
             return
-        pset = last.solve_patches(distributions=True, live=live)
-        if pset is None or not pset.has_distributions:
-            return
         # rows of the asked slots that are loaded now
         where = np.searchsorted(self._patch_slots, live)
-        self._patch_ever[where] = True
-        for key, value in pset.to_arrays().items():
-            value = np.asarray(value)
-            # the distributions in float32, the type of the file (their accuracy is that of the contact grid)
-            dtype = np.float32 if (value.ndim > 1 and value.dtype == np.float64) else value.dtype
-            full = np.zeros((self._patch_slots.size,) + value.shape[1:], dtype=dtype)
-            full[where] = value
-            self.patch_arrays.setdefault(key, []).append(full)
-        self.patch_steps.append(i)
+        self._patch_pending.append((i, where, last.contact_input(live)))
+        if len(self._patch_pending) >= self.PATCH_BATCH:
+            self._solve_patches()
+
+    def _solve_patches(self):
+        """Solve the kept inputs with their distributions and store them per sample (zeros where a slot is not in
+        contact)."""
+        pending, self._patch_pending = self._patch_pending, []
+        if not pending:
+            return
+        from vtsim.contact.inputs import ContactInput
+
+        inp = ContactInput.concatenate([p[2] for p in pending])
+        pset = self.element.contact_model.solve(inp, distributions=True)
+        if pset is None or not pset.has_distributions:
+            return
+        arrays = {key: np.asarray(value) for key, value in pset.to_arrays().items()}
+        start = 0
+        for i, where, _ in pending:
+            rows = slice(start, start + where.size)
+            start += where.size
+            self._patch_ever[where] = True
+            for key, value in arrays.items():
+                # the distributions in float32, the type of the file (their accuracy is that of the contact grid)
+                dtype = np.float32 if (value.ndim > 1 and value.dtype == np.float64) else value.dtype
+                full = np.zeros((self._patch_slots.size,) + value.shape[1:], dtype=dtype)
+                full[where] = value[rows]
+                self.patch_arrays.setdefault(key, []).append(full)
+            self.patch_steps.append(i)
 
     def _failure(self, t, code) -> Failure:
         """The `Failure` of a code of :func:`check_kernel` (details in its result array)."""
@@ -631,6 +657,7 @@ class Recorder:
             "body": list(self.body_names),
             "contact_kind": list(KIND_NAMES),
         }
+        self._solve_patches()
         patches = {}
         if self.patch_steps:
             used = np.flatnonzero(self._patch_ever)
