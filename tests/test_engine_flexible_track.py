@@ -174,6 +174,55 @@ def test_curving_forces_on_slab_track_agree_with_rigid_track():
         np.testing.assert_allclose(a, b, atol=0.03 * scale)
 
 
+def test_flexible_track_takes_the_tighter_newton_tolerance_unless_one_is_set(tmp_path):
+    from vtsim.params.schemas_scenario import DEFAULT_NEWTON_TOLERANCE, FLEXIBLE_TRACK_NEWTON_TOLERANCE
+    from vtsim.simulation import _solver_settings
+
+    assert _solver_settings(_scenario(tmp_path, "slab_floating")).newton_tolerance == FLEXIBLE_TRACK_NEWTON_TOLERANCE
+    assert _solver_settings(_scenario(tmp_path, "ballast_uic54")).newton_tolerance == FLEXIBLE_TRACK_NEWTON_TOLERANCE
+    assert _solver_settings(_scenario(tmp_path, "rigid_cn60")).newton_tolerance == DEFAULT_NEWTON_TOLERANCE
+    sc = _scenario(tmp_path, "slab_floating")
+    sc = sc.with_settings(run=sc.settings.run.replace(newton_tolerance=2e-2))
+    assert _solver_settings(sc).newton_tolerance == 2e-2
+
+
+SHORT_CURVE = ('[layout]\ndirection = "left"\nsections = [{ kind = "tangent", length = "14 m" }, '
+               '{ kind = "transition", length = "20 m" }, '
+               '{ kind = "curve", length = "150 m", radius = "400 m", cant = "105 mm" }, '
+               '{ kind = "transition", length = "45 m" }, { kind = "tangent", length = "100 m" }]\n')
+
+
+@pytest.mark.slow
+def test_quasi_static_curving_on_slab_track_is_converged_at_the_fast_preset(tmp_path):
+    """The metro car into the R = 400 m circle on the slab track: the fast preset (1 ms, the flexible track's
+    Newton tolerance) against the same model at a quarter of the step and the tolerance 1e-4 (a convergence check;
+    that run's own means agree with one at 0.125 ms within 3 N and 0.02 um). The mean wheel forces and lateral
+    positions over the circle must agree as well as rigid track's fast preset agrees with its converged run
+    (8 N on Y, 3.4 um): at the tolerance 1e-2 the slab track's lateral force was 140 N and a wheelset's lateral
+    position 14 um off (3e-3: 12 N and 1.0 um). The peaks are not compared: on the slab track they change by 3-9 %
+    of their range between steps of 1, 0.25 and 0.125 ms (the rail's high-frequency response)."""
+    from vtsim.params.schemas_scenario import FLEXIBLE_TRACK_NEWTON_TOLERANCE
+
+    body = ('vehicle = "metro_b"\ntrack = "slab_floating"\nspeed = "60 km/h"\n' + SHORT_CURVE +
+            '[contact]\nnormal = "hertz"\ntangential = "fastsim"\n[output]\nplots = false\n')
+    (tmp_path / "fast.toml").write_text(body + '[run]\nduration = "5 s"\npreset = "fast"\n')
+    (tmp_path / "ref.toml").write_text(body + '[run]\nduration = "5 s"\nsolver = "GeneralizedAlpha"\n'
+                                       'time_step = "0.25 ms"\nnewton_tolerance = 1e-4\n')
+    fast = simulate(load_scenario(tmp_path / "fast.toml"))
+    ref = simulate(load_scenario(tmp_path / "ref.toml"))
+    assert fast.metadata["solver"]["newton_tolerance"] == FLEXIBLE_TRACK_NEWTON_TOLERANCE
+    labels = ref.group_labels("body")
+    carriers = [i for i, b in enumerate(labels) if b.startswith("ws")]
+    s = ref["body.s"][:, carriers]
+    # every wheelset in the circle (34-184 m of track), 5 m from its ends
+    mask = (s.min(axis=1) > 39.0) & (s.max(axis=1) < 179.0)
+    assert mask.sum() > 2000
+    for name, tol in (("wheel.Q", 50.0), ("wheel.Y", 50.0), ("body.y", 4e-6)):
+        a = ref[name][mask].mean(axis=0)
+        b = np.stack([np.interp(ref.time[mask], fast.time, fast[name][:, k]) for k in range(a.size)], axis=1)
+        np.testing.assert_allclose(b.mean(axis=0), a, atol=tol, rtol=0, err_msg=name)
+
+
 def test_track_plot_is_written_on_flexible_track(ballast_run, tmp_path):
     from vtsim.plot.curving import plot_results
 

@@ -283,7 +283,7 @@ def shortest_feature_time(scenario) -> float | None:
 
 def _solver_settings(scenario):
     from vtsim.engine.model import SolverSettings
-    from vtsim.params.schemas_scenario import DEFAULT_NEWTON_TOLERANCE
+    from vtsim.params.schemas_scenario import DEFAULT_NEWTON_TOLERANCE, FLEXIBLE_TRACK_NEWTON_TOLERANCE
 
     run = scenario.run
     names = {"RK44": "rk44", "DOPRI5": "dopri5", "ODE23": "ode23", "GeneralizedAlpha": "generalized_alpha",
@@ -296,7 +296,12 @@ def _solver_settings(scenario):
         if passage is not None:
             step = min(step, passage / STEPS_PER_FEATURE)
     output_step = max(step, 1e-3)
-    tolerance = run.newton_tolerance if run.newton_tolerance is not None else DEFAULT_NEWTON_TOLERANCE
+    if run.newton_tolerance is not None:
+        tolerance = run.newton_tolerance
+    elif scenario.track.structure.kind != "rigid":
+        tolerance = FLEXIBLE_TRACK_NEWTON_TOLERANCE
+    else:
+        tolerance = DEFAULT_NEWTON_TOLERANCE
     return SolverSettings(method=method, step=step, output_step=output_step, newton_tolerance=tolerance,
                           patch_every=int(scenario.output.patch_every))
 

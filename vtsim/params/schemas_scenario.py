@@ -38,6 +38,12 @@ IMPLICIT_SOLVERS = ("GeneralizedAlpha", "TrapezoidalIndex2")
 #: Enough for the metro cars (tests/test_engine_solvers.py); the tram with independent wheels needs 1e-3, see
 #: examples/tram_curve_R50.toml.
 DEFAULT_NEWTON_TOLERANCE = 1e-2
+#: The same on a flexible track (slab, ballast) unless a scenario sets one. At 1e-2 the residual left in each step
+#: biases the quasi-static curving there: the metro car in the R = 400 m circle on the slab track, means over the
+#: circle against a converged run (0.25 ms, 1e-4), has a lateral force 140 N and a wheelset's lateral position
+#: 14 um off, where rigid track at 1e-2 has 8 N and 3.4 um. At 3e-3: 12 N and 1.0 um (1e-3: 9 N and 0.3 um), for
+#: 35 % more force evaluations on tangent track and as many in the circle (docs/engine.md, "Known limits").
+FLEXIBLE_TRACK_NEWTON_TOLERANCE = 3e-3
 
 
 def _increasing(key, values):
@@ -198,7 +204,7 @@ class Run(Schema):
     newton_tolerance: float | None = quantity(
         "dimensionless", gt=0.0, lt=1.0, default=None,
         doc="implicit solvers: factor by which Newton's iteration must reduce the residual of a step (default "
-            f"{DEFAULT_NEWTON_TOLERANCE:g})")
+            f"{DEFAULT_NEWTON_TOLERANCE:g}, on flexible track {FLEXIBLE_TRACK_NEWTON_TOLERANCE:g})")
 
     def _validate(self):
         if (self.duration is None) == (self.distance is None):
