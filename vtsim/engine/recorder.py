@@ -657,7 +657,13 @@ class Recorder:
             "body": list(self.body_names),
             "contact_kind": list(KIND_NAMES),
         }
-        self._solve_patches()
+        try:
+            self._solve_patches()
+        except Exception as exc:  # the channels of the run are kept whatever befell the last patches
+            import warnings
+
+            warnings.warn(f"the patch distributions of the last samples were not stored: {exc}", RuntimeWarning,
+                          stacklevel=2)
         patches = {}
         if self.patch_steps:
             used = np.flatnonzero(self._patch_ever)
