@@ -165,11 +165,12 @@ def test_patches_are_saved_where_asked(tmp_path):
 
 def test_patches_solved_in_batches_are_the_elements_own(monkeypatch):
     # The recorder keeps the contact inputs of the asked samples and solves their distributions a batch at a time
-    # (here batches of 4 samples and a remainder of 3, for 11 stored samples of both leading wheels): each stored
-    # patch must be the one the element computed at its own sample, which the contact channels record.
+    # (here batches of 5 patches, for 11 stored samples of both leading wheels on their treads: batches of three
+    # samples and a remainder of two): each stored patch must be the one the element computed at its own sample,
+    # which the contact channels record.
     from vtsim.engine.recorder import Recorder
 
-    monkeypatch.setattr(Recorder, "PATCH_BATCH", 4)
+    monkeypatch.setattr(Recorder, "PATCH_BATCH", 5)
     scenario = load_scenario("metro_curve_R400")
     output = scenario.output.replace(patch_every=2, patch_distance=(0.0, 1.0), patch_wheels=("leading",))
     results = simulate(scenario.with_settings(output=output), duration=0.02)

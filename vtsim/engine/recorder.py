@@ -10,7 +10,7 @@ stops early keeps everything computed until then, and to the contact slots that 
 Patch distributions are stored only where asked (:class:`PatchOutput`): on every ``every``-th sample, within a
 window of distance, for some wheels. On those samples the contact inputs of the loaded slots of those wheels are
 kept, and their patches are solved again by :meth:`vtsim.contact.ContactModel.solve` with their distributions (the
-element's own physics, to round-off), a batch of samples in one call (:attr:`Recorder.PATCH_BATCH`) and the rest
+element's own physics, to round-off), a batch of patches in one call (:attr:`Recorder.PATCH_BATCH`) and the rest
 when the channels are read: the Python work of a solve, about 1.5 ms, is then shared by many samples.
 
 A failure is named for what it is. A sample whose state or forces are not finite, or whose motion no vehicle can
@@ -498,6 +498,7 @@ class Recorder:
         self._patch_ever = np.zeros(self._patch_slots.size, dtype=bool)
         #: (sample, rows among the asked slots, ContactInput) of the samples whose distributions are not solved yet
         self._patch_pending: list = []
+        self._patch_pending_count = 0
 
     @property
     def last_s(self) -> float:
@@ -548,9 +549,10 @@ class Recorder:
         self._last_s = float(self._state[1])
         return None if code == OK else self._failure(t, int(code))
 
-    #: Samples whose patch inputs are kept before their distributions are solved in one call of the contact model
-    #: (the solve's Python work, about 1.5 ms a call, is then shared; the batch bounds the memory of its grids)
-    PATCH_BATCH = 64
+    #: Patches whose inputs are kept before their distributions are solved in one call of the contact model (the
+    #: solve's Python work, about 1.5 ms a call, is then shared by many samples; the number bounds the memory of the
+    #: call's cell grids: 128 patches of 50 x 50 cells take about 30 MB)
+    PATCH_BATCH = 128
 
     def _store_patches(self, i, last):
         """Keep the contact inputs of the loaded slots of the asked wheels at sample ``i``; their distributions are
@@ -563,13 +565,14 @@ class Recorder:
         # rows of the asked slots that are loaded now
         where = np.searchsorted(self._patch_slots, live)
         self._patch_pending.append((i, where, last.contact_input(live)))
-        if len(self._patch_pending) >= self.PATCH_BATCH:
+        self._patch_pending_count += where.size
+        if self._patch_pending_count >= self.PATCH_BATCH:
             self._solve_patches()
 
     def _solve_patches(self):
         """Solve the kept inputs with their distributions and store them per sample (zeros where a slot is not in
         contact)."""
-        pending, self._patch_pending = self._patch_pending, []
+        pending, self._patch_pending, self._patch_pending_count = self._patch_pending, [], 0
         if not pending:
             return
         from vtsim.contact.inputs import ContactInput
