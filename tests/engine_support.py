@@ -167,3 +167,22 @@ def run_driven_wheelset(contact, control, duration, *, length=200.0, hold=True, 
     if energy:
         asm.model.energy.channels(len(time), channels, units)
     return time, channels, units, labels
+
+
+def coordinate_step(q, j, h, rotation_kinds):
+    """``q`` moved by ``h`` in coordinate ``j`` as Exudyn's Newton iteration moves it: added, except for the rotation
+    coordinates of a Lie-group (rotation-vector) node, whose rotation is composed with the body-frame increment,
+    ``R(q') = R(q) exp([h e]x)`` (the increment a Jacobian's columns refer to)."""
+    from scipy.spatial.transform import Rotation
+
+    from vtsim.engine.fast_element import ROT_VECTOR
+
+    out = np.array(q, dtype=float)
+    b, k = divmod(j, 6)
+    if k < 3 or b >= len(rotation_kinds) or rotation_kinds[b] != ROT_VECTOR:
+        out[j] += h
+        return out
+    e = np.zeros(3)
+    e[k - 3] = h
+    out[6 * b + 3:6 * b + 6] = (Rotation.from_rotvec(out[6 * b + 3:6 * b + 6]) * Rotation.from_rotvec(e)).as_rotvec()
+    return out

@@ -16,6 +16,8 @@ from vtsim.params import load_scenario
 from vtsim.simulation import simulate
 from vtsim.vehicle.build import build_topology
 
+from engine_support import coordinate_step
+
 TANGENT = ('[layout]\nsections = [{ kind = "tangent", length = "200 m" }]\n')
 
 
@@ -257,11 +259,12 @@ def test_coupling_jacobian_matches_finite_differences_within_a_step(tmp_path, mo
                 return np.array(self.generalized_forces(t, a, b))
 
             fd = np.zeros((n, n))
+            kinds = self.rotation_kinds
             for j in range(n):
                 h = 1e-7 if (j >= nv or j % 6 < 3) else 1e-6
-                e = np.zeros(n)
-                e[j] = h
-                fd[:, j] = -(gf(q0 + e, v0) - gf(q0 - e, v0)) / (2 * h)
+                # a wheel body's rotation moved by composition: the Newton increment of its Lie-group node
+                up, down = coordinate_step(q0, j, h, kinds), coordinate_step(q0, j, -h, kinds)
+                fd[:, j] = -(gf(up, v0) - gf(down, v0)) / (2 * h)
                 if j < nv:   # the track coordinates' own rates do not enter: the track's method gives them
                     e = np.zeros(n)
                     e[j] = 1e-5

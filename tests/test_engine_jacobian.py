@@ -3,12 +3,13 @@
 Reference: central finite differences of the generalised forces themselves (what Exudyn computes without a
 Jacobian function, at 1 + 2n force evaluations), on the metro car in a perturbed state: wheelsets off centre,
 yawed, turned about their axles and moving laterally, so that every term (normal stiffness, creep damping, the creep
-stiffness of the rolling wheels, the mapping of rotation-vector coordinates) is exercised.
+stiffness of the rolling wheels, the rotation columns) is exercised. The wheelsets' rotations are perturbed as
+Exudyn's implicit solvers move a Lie-group node, by composing the rotation with a body-frame increment.
 """
 import numpy as np
 import pytest
 
-from engine_support import metro_car_at_rest_state  # noqa: F401  (the module sets up the test path)
+from engine_support import coordinate_step, metro_car_at_rest_state  # noqa: F401  (the module sets up the test path)
 
 
 @pytest.fixture(scope="module")
@@ -44,10 +45,11 @@ def _finite_differences(model, q, qt):
         return np.array(model.generalized_forces(0.0, a, b))
 
     dq, dv = np.zeros((n, n)), np.zeros((n, n))
+    kinds = model.rotation_kinds
     for j in range(n):
-        e = np.zeros(n)
-        e[j] = 1e-7 if j % 6 < 3 else 1e-6
-        dq[:, j] = -(gf(q + e, qt) - gf(q - e, qt)) / (2 * e[j])
+        h = 1e-7 if j % 6 < 3 else 1e-6
+        # a wheelset's rotation moved by composition: the Newton increment of its Lie-group node
+        dq[:, j] = -(gf(coordinate_step(q, j, h, kinds), qt) - gf(coordinate_step(q, j, -h, kinds), qt)) / (2 * h)
         e = np.zeros(n)
         e[j] = 1e-5
         dv[:, j] = -(gf(q, qt + e) - gf(q, qt - e)) / (2e-5)

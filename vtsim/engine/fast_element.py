@@ -843,40 +843,20 @@ def drive_kernel(force, velocity, bodies, tangent, gain_mass, v_ref):
 
 
 @kernel
-def _right_jacobian(x, y, z, J):
-    """Right Jacobian of the rotation vector ``(x, y, z)`` into ``J`` (3, 3): ``R(theta + d) = R(theta)
-    exp([J d]x)``, i.e. the body-frame rotation increment of a change ``d`` of the rotation-vector coordinates
-    (Taylor limits near zero, as in :func:`state_kernel`)."""
-    a2 = x * x + y * y + z * z
-    a = math.sqrt(a2)
-    if a < 1e-6:
-        c1 = 0.5 - a2 / 24.0
-        c2 = 1.0 / 6.0 - a2 / 120.0
-    else:
-        c1 = (1.0 - math.cos(a)) / a2
-        c2 = (a - math.sin(a)) / (a2 * a)
-    # J = I - c1 [t]x + c2 [t]x^2, [t]x^2 = t t^T - a^2 I
-    t = (x, y, z)
-    for i in range(3):
-        for j in range(3):
-            sq = t[i] * t[j] - (a2 if i == j else 0.0)
-            J[i, j] = (1.0 if i == j else 0.0) + c2 * sq
-    J[0, 1] += c1 * z
-    J[0, 2] -= c1 * y
-    J[1, 0] -= c1 * z
-    J[1, 2] += c1 * x
-    J[2, 0] += c1 * y
-    J[2, 1] -= c1 * x
-
-
-@kernel
 def increment_map(kind, x, y, z, J):
-    """The body-frame rotation increment of a change ``d`` of a body's rotation coordinates, ``J d``, into ``J``
-    (3, 3): the right Jacobian of a rotation vector, or ``G`` of Tait-Bryan angles (:func:`_xyz_local_g`)."""
+    """The body-frame rotation increment of a Newton increment ``d`` of a body's rotation coordinates, ``J d``, into
+    ``J`` (3, 3): ``G`` of Tait-Bryan angles (:func:`_xyz_local_g`), whose increments Exudyn adds to the angles; the
+    identity for a rotation vector, whose node is a Lie-group node: Exudyn's implicit solvers compose its rotation
+    with the increment, ``R exp([d]x)``, so the increment is itself the body-frame rotation and a Jacobian's
+    rotation columns are derivatives with respect to it (taken instead with respect to the rotation-vector
+    coordinates, through their right Jacobian, the columns are wrong by the spin angle's share, and a fresh
+    Jacobian at some angles made Newton's iteration contract by only 0.63)."""
     if kind == ROT_XYZ:
         _xyz_local_g(y, z, J)
     else:
-        _right_jacobian(x, y, z, J)
+        for i in range(3):
+            for j in range(3):
+                J[i, j] = 1.0 if i == j else 0.0
 
 
 @kernel
@@ -900,8 +880,8 @@ def jacobian_kernel(out, position, rotation, omega, q, cf, ci, f_q, f_v, jac):
       velocity coordinates (velocity and body-frame angular velocity), and through the rotation of the angular
       velocity onto its rotation coordinates (the yaw creep stiffness of a rolling wheelset).
 
-    The rotation columns are multiplied by the right Jacobian of the rotation vector (the coordinates are rotation
-    vectors, the kinematics gives body-frame increments). Left out (small against these, or not cheap): the change
+    The rotation columns are derivatives with respect to the body-frame rotation increment, the Newton increment of
+    the wheel body's Lie-group node (:func:`increment_map`; the kinematics gives them directly). Left out (small against these, or not cheap): the change
     of the contact geometry (contact angle, position, radius) with the pose, the change of the creep coefficients
     with the normal force, and the dependence of the creepages on the rolling speed ``V``.
     """
@@ -934,7 +914,6 @@ def jacobian_kernel(out, position, rotation, omega, q, cf, ci, f_q, f_v, jac):
     f6 = np.zeros(6)
     blk_v = np.zeros((6, 6))
     blk_q = np.zeros((6, 6))
-    Jr = np.zeros((3, 3))
     for w in range(nw):
         b = w_body[w]
         R = rotation[b]
@@ -1086,14 +1065,9 @@ def jacobian_kernel(out, position, rotation, omega, q, cf, ci, f_q, f_v, jac):
                         blk_v[i, j] += gc * nA[j]
         if not any_live:
             continue
-        # the rotation columns of the coordinate block: rotation-vector coordinates -> body-frame increments
+        # the rotation columns are those of the body-frame increment: the Newton increment of the wheel body's
+        # Lie-group node (increment_map)
         o = 6 * b
-        _right_jacobian(q[o + 3], q[o + 4], q[o + 5], Jr)
-        for i in range(6):
-            c0 = blk_q[i, 3] * Jr[0, 0] + blk_q[i, 4] * Jr[1, 0] + blk_q[i, 5] * Jr[2, 0]
-            c1 = blk_q[i, 3] * Jr[0, 1] + blk_q[i, 4] * Jr[1, 1] + blk_q[i, 5] * Jr[2, 1]
-            c2 = blk_q[i, 3] * Jr[0, 2] + blk_q[i, 4] * Jr[1, 2] + blk_q[i, 5] * Jr[2, 2]
-            blk_q[i, 3], blk_q[i, 4], blk_q[i, 5] = c0, c1, c2
         # dQ/dq = -blk_q, dQ/dq_t = -blk_v: the left-hand-side Jacobian is +(f_q blk_q + f_v blk_v)
         for i in range(6):
             for j in range(6):

@@ -41,7 +41,7 @@ import numpy as np
 from vtsim._jit import kernel
 from vtsim.engine.fast_element import (IRR_DY, IRR_DZ, IRR_ROLL, IRR_SLOPE_Y, IRR_SLOPE_Z, IRR_VY, IRR_VZ,
                                        N_IRR, SC_SPIN_MOMENT, V_CP_POSITION, V_FORCE_GLOBAL, V_NORMAL_GLOBAL,
-                                       V_POSITION_GLOBAL, WH_DY, WH_DZ, _right_jacobian)
+                                       V_POSITION_GLOBAL, WH_DY, WH_DZ, ROT_VECTOR, increment_map)
 from vtsim.engine.track_integrator import TrackIntegrator
 from vtsim.track.rail_kernels import compliance_kernel, condensed_rail_kernel
 
@@ -288,7 +288,7 @@ class TrackCoupling:
         position, rotation : (B, 3), (B, 3, 3)
             Body centres and rotation matrices.
         q_bodies : (6 B,)
-            The bodies' coordinates (rotation vectors for the right Jacobian of the rotation coordinates).
+            The bodies' coordinates.
         sens_f, sens_m : ndarray, (W, 3, 5)
         f_q, f_v : float
 
@@ -368,7 +368,7 @@ def coupling_jacobian_kernel(out, o_wh, o_rot, o_vec, o_st, w_body, side, nomina
     * the wheel body's generalised loads (global force, body-frame moment ``R^T m``) take ``-(f_q S_r B + f_v S_u
       Bv)``;
     * a wheel body's motion moves the offsets the other way, through the track's lateral, vertical and roll axes
-      at its taping-line centre (``C``, the rotation coordinates through the right Jacobian of the rotation vector)
+      at its taping-line centre (``C``, the rotation columns those of the body-frame increment of the wheel body's Lie-group node)
       and the material velocities at its loaded contact (``D``, body-frame angular velocity);
     * the loads on the rail, ``(Fy, Fz, Mx) = H^T`` (y, z of minus the wheel's force) with the normal-force-weighted
       arms ``(ay, az)`` of the contacts about the rail's beam axis (their change left out).
@@ -431,7 +431,9 @@ def coupling_jacobian_kernel(out, o_wh, o_rot, o_vec, o_st, w_body, side, nomina
             for i in range(3):
                 S_gen[i, c] = sens_f[w, i, c]
                 S_gen[3 + i, c] = R[0, i] * sens_m[w, 0, c] + R[1, i] * sens_m[w, 1, c] + R[2, i] * sens_m[w, 2, c]
-        _right_jacobian(q_bodies[6 * b + 3], q_bodies[6 * b + 4], q_bodies[6 * b + 5], Jr)
+        # the wheel body's rotation columns: its body-frame increment (a Lie-group node, increment_map), turned
+        # into global axes by R
+        increment_map(ROT_VECTOR, q_bodies[6 * b + 3], q_bodies[6 * b + 4], q_bodies[6 * b + 5], Jr)
         for i in range(3):
             for k in range(3):
                 RJ[i, k] = R[i, 0] * Jr[0, k] + R[i, 1] * Jr[1, k] + R[i, 2] * Jr[2, k]
