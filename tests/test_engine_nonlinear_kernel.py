@@ -183,11 +183,16 @@ def _jacobians(nl, ref, q, qt):
     kv = nl.jacobian(*args, 0.0, 1.0, np.zeros((n, n)))
     both = nl.jacobian(*args, 0.3, 2.0, np.ones((n, n)))
     np.testing.assert_allclose(both, 1.0 + 0.3 * kq + 2.0 * kv, rtol=1e-12, atol=1e-9)  # factors, added into
+    from engine_support import coordinate_step
+
     fq, fv = np.zeros((n, n)), np.zeros((n, n))
+    kinds = nl.rotation_kinds
     for j in range(n):
         e = np.zeros(n)
         e[j] = 1e-7
-        fq[:, j] = -(_generalized(nl, ref, q + e, qt) - _generalized(nl, ref, q - e, qt)) / 2e-7
+        # a rotation vector's rotation moved by composition: the Newton increment of a Lie-group node
+        up, down = coordinate_step(q, j, 1e-7, kinds), coordinate_step(q, j, -1e-7, kinds)
+        fq[:, j] = -(_generalized(nl, ref, up, qt) - _generalized(nl, ref, down, qt)) / 2e-7
         fv[:, j] = -(_generalized(nl, ref, q, qt + e) - _generalized(nl, ref, q, qt - e)) / 2e-7
     return kq, kv, fq, fv
 
@@ -205,7 +210,7 @@ def test_jacobian_matches_finite_differences(kinds):
     rng = np.random.default_rng(7)
     checked = 0
     for _ in range(40):
-        # both bodies turned by up to 0.6 rad (where the right Jacobian of the rotation vector matters), the mass
+        # both bodies turned by up to 0.6 rad (where a rotation vector's increment differs from its change), the mass
         # by up to 5 mrad relative to the frame and both moved by up to 20 mm (a suspension's motion)
         theta = rng.uniform(-0.6, 0.6, 3)
         q = np.concatenate([rng.uniform(-0.02, 0.02, 3), theta, rng.uniform(-0.02, 0.02, 3),
