@@ -860,12 +860,11 @@ def increment_map(kind, x, y, z, J):
 
 
 @kernel
-def jacobian_kernel(out, position, rotation, omega, q, cf, ci, f_q, f_v, jac):
+def jacobian_kernel(out, position, rotation, omega, cf, ci, f_q, f_v, jac):
     """Jacobian of the wheel–rail generalised forces, added into ``jac`` (6 B, 6 B) as ``-(f_q dQ/dq + f_v
     dQ/dq_t)`` (the sign and factors of Exudyn's ``jacobianUserFunction``: the derivative of the left-hand side).
 
-    ``out`` is the flat result of :func:`element_kernel` at this state; ``q`` the ODE2 coordinates (position offsets
-    and rotation vectors); ``omega`` the global angular velocities. Per loaded contact slot of wheel body ``b``, with
+    ``out`` is the flat result of :func:`element_kernel` at this state; ``omega`` the global angular velocities. Per loaded contact slot of wheel body ``b``, with
     ``a`` the arm from the body centre to the wheel material at the contact, ``n`` the normal, ``u``, ``v`` the
     tangents and ``V`` the rolling speed:
 
@@ -881,8 +880,8 @@ def jacobian_kernel(out, position, rotation, omega, q, cf, ci, f_q, f_v, jac):
       velocity onto its rotation coordinates (the yaw creep stiffness of a rolling wheelset).
 
     The rotation columns are derivatives with respect to the body-frame rotation increment, the Newton increment of
-    the wheel body's Lie-group node (:func:`increment_map`; the kinematics gives them directly). Left out (small against these, or not cheap): the change
-    of the contact geometry (contact angle, position, radius) with the pose, the change of the creep coefficients
+    the wheel body's Lie-group node (:func:`increment_map`; the kinematics gives them directly). Left out (small
+    against these, or not cheap): the change of the contact geometry (contact angle, position, radius) with the pose, the change of the creep coefficients
     with the normal force, and the dependence of the creepages on the rolling speed ``V``.
     """
     nb = position.shape[0]

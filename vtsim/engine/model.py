@@ -524,7 +524,7 @@ class VehicleModel:
         self._evaluated = None
         jac = np.zeros((6 * self.n_bodies, 6 * self.n_bodies))
         fast = el.fast
-        jac = fast_element.jacobian_kernel(el.last._out, position, rotation, omega, q, fast.cf, fast.ci,
+        jac = fast_element.jacobian_kernel(el.last._out, position, rotation, omega, fast.cf, fast.ci,
                                            float(f_q), float(f_v), jac)
         if self.nonlinear is not None:
             self.nonlinear.jacobian(position, rotation, velocity, omega, q, f_q, f_v, jac)
@@ -583,7 +583,7 @@ class VehicleModel:
             sens_m[:, :, j] = (m1 - m0) / h
         el.last = last
         el._s_guess = s_guess
-        Jwr, Jrw, Jrr = tr.jacobian_blocks(last, position, rotation, q, sens_f, sens_m, f_q, f_v)
+        Jwr, Jrw, Jrr = tr.jacobian_blocks(last, position, rotation, sens_f, sens_m, f_q, f_v)
         nv = 6 * self.n_bodies
         full = np.zeros((self._n_object, self._n_object))
         full[:nv, :nv] = jac

@@ -41,7 +41,7 @@ import numpy as np
 from vtsim._jit import kernel
 from vtsim.engine.fast_element import (IRR_DY, IRR_DZ, IRR_ROLL, IRR_SLOPE_Y, IRR_SLOPE_Z, IRR_VY, IRR_VZ,
                                        N_IRR, SC_SPIN_MOMENT, V_CP_POSITION, V_FORCE_GLOBAL, V_NORMAL_GLOBAL,
-                                       V_POSITION_GLOBAL, WH_DY, WH_DZ, ROT_VECTOR, increment_map)
+                                       V_POSITION_GLOBAL, WH_DY, WH_DZ)
 from vtsim.engine.track_integrator import TrackIntegrator
 from vtsim.track.rail_kernels import compliance_kernel, condensed_rail_kernel
 
@@ -268,7 +268,7 @@ class TrackCoupling:
         N m/rad (None without a step)."""
         return self._S_inv
 
-    def jacobian_blocks(self, last, position, rotation, q_bodies, sens_f, sens_m, f_q: float, f_v: float):
+    def jacobian_blocks(self, last, position, rotation, sens_f, sens_m, f_q: float, f_v: float):
         """Coupling blocks of the Jacobian of the left-hand side, ``-(f_q dQ/dq + f_v dQ/dq_t)``
         (:func:`coupling_jacobian_kernel`, one compiled call).
 
@@ -287,8 +287,6 @@ class TrackCoupling:
         last : the element's unperturbed evaluation
         position, rotation : (B, 3), (B, 3, 3)
             Body centres and rotation matrices.
-        q_bodies : (6 B,)
-            The bodies' coordinates.
         sens_f, sens_m : ndarray, (W, 3, 5)
         f_q, f_v : float
 
@@ -305,7 +303,7 @@ class TrackCoupling:
                                  self.nominal_height, self.structure.head_height, self._rail_roll(),
                                  np.ascontiguousarray(position, dtype=float),
                                  np.ascontiguousarray(rotation, dtype=float),
-                                 np.ascontiguousarray(q_bodies, dtype=float), np.ascontiguousarray(sens_f),
+                                 np.ascontiguousarray(sens_f),
                                  np.ascontiguousarray(sens_m), float(f_q), float(f_v), Jwr, Jrw, Jrr)
         return Jwr, Jrw, Jrr
 
@@ -357,7 +355,7 @@ def wheel_loads_kernel(out, o_sc, o_vec, o_st, w_body, position, f, m):
 
 @kernel
 def coupling_jacobian_kernel(out, o_wh, o_rot, o_vec, o_st, w_body, side, nominal_height, head_height, rail_roll,
-                             position, rotation, q_bodies, sens_f, sens_m, f_q, f_v, Jwr, Jrw, Jrr):
+                             position, rotation, sens_f, sens_m, f_q, f_v, Jwr, Jrw, Jrr):
     """The blocks of :meth:`TrackCoupling.jacobian_blocks` into ``Jwr`` (W, 6, 3), ``Jrw`` (W, 3, 6), ``Jrr``
     (W, 3, 3), per wheel:
 
@@ -378,8 +376,6 @@ def coupling_jacobian_kernel(out, o_wh, o_rot, o_vec, o_st, w_body, side, nomina
     T = out[o_rot:o_rot + 9 * nw].reshape((nw, 3, 3))   # track axes (columns) per wheel
     wh = out[o_wh:o_rot].reshape((7, nw))
     vec = out[o_vec:o_st].reshape((5, nw, K, 3))
-    Jr = np.empty((3, 3))
-    RJ = np.empty((3, 3))
     C = np.empty((3, 6))
     D = np.empty((2, 6))
     B = np.zeros((3, 3))
@@ -431,12 +427,8 @@ def coupling_jacobian_kernel(out, o_wh, o_rot, o_vec, o_st, w_body, side, nomina
             for i in range(3):
                 S_gen[i, c] = sens_f[w, i, c]
                 S_gen[3 + i, c] = R[0, i] * sens_m[w, 0, c] + R[1, i] * sens_m[w, 1, c] + R[2, i] * sens_m[w, 2, c]
-        # the wheel body's rotation columns: its body-frame increment (a Lie-group node, increment_map), turned
-        # into global axes by R
-        increment_map(ROT_VECTOR, q_bodies[6 * b + 3], q_bodies[6 * b + 4], q_bodies[6 * b + 5], Jr)
-        for i in range(3):
-            for k in range(3):
-                RJ[i, k] = R[i, 0] * Jr[0, k] + R[i, 1] * Jr[1, k] + R[i, 2] * Jr[2, k]
+        # the wheel body's rotation columns are its body-frame increment (the Newton increment of its Lie-group
+        # node, fast_element.increment_map), turned into global axes by R
         # wheel coordinates -> the rail's offsets seen by the wheel (C) and the velocities at the contact (D)
         for row in range(2):
             ax = row + 1
@@ -447,7 +439,7 @@ def coupling_jacobian_kernel(out, o_wh, o_rot, o_vec, o_st, w_body, side, nomina
             cr[1] = a_w[2] * t0 - a_w[0] * t2
             cr[2] = a_w[0] * t1 - a_w[1] * t0
             for k in range(3):
-                C[row, 3 + k] = cr[0] * RJ[0, k] + cr[1] * RJ[1, k] + cr[2] * RJ[2, k]
+                C[row, 3 + k] = cr[0] * R[0, k] + cr[1] * R[1, k] + cr[2] * R[2, k]
             cr[0] = a_c[1] * t2 - a_c[2] * t1
             cr[1] = a_c[2] * t0 - a_c[0] * t2
             cr[2] = a_c[0] * t1 - a_c[1] * t0
@@ -455,7 +447,7 @@ def coupling_jacobian_kernel(out, o_wh, o_rot, o_vec, o_st, w_body, side, nomina
                 D[row, 3 + k] = cr[0] * R[0, k] + cr[1] * R[1, k] + cr[2] * R[2, k]
         for k in range(3):
             C[2, k] = 0.0
-            C[2, 3 + k] = Tw[0, 0] * RJ[0, k] + Tw[1, 0] * RJ[1, k] + Tw[2, 0] * RJ[2, k]
+            C[2, 3 + k] = Tw[0, 0] * R[0, k] + Tw[1, 0] * R[1, k] + Tw[2, 0] * R[2, k]
         for g in range(3):
             for k in range(6):
                 SC[g, k] = sens_f[w, g, 0] * C[0, k] + sens_f[w, g, 1] * C[1, k] + sens_f[w, g, 2] * C[2, k]
