@@ -176,16 +176,28 @@ def test_curving_forces_on_slab_track_agree_with_rigid_track():
         np.testing.assert_allclose(a, b, atol=0.03 * scale)
 
 
-def test_flexible_track_takes_the_tighter_newton_tolerance_unless_one_is_set(tmp_path):
-    from vtsim.params.schemas_scenario import DEFAULT_NEWTON_TOLERANCE, FLEXIBLE_TRACK_NEWTON_TOLERANCE
+def test_flexible_track_takes_its_spectral_radius_unless_one_is_set(tmp_path):
+    from vtsim.params.schemas_scenario import (DEFAULT_NEWTON_TOLERANCE, DEFAULT_SPECTRAL_RADIUS,
+                                               FLEXIBLE_TRACK_SPECTRAL_RADIUS)
     from vtsim.simulation import _solver_settings
 
-    assert _solver_settings(_scenario(tmp_path, "slab_floating")).newton_tolerance == FLEXIBLE_TRACK_NEWTON_TOLERANCE
-    assert _solver_settings(_scenario(tmp_path, "ballast_uic54")).newton_tolerance == FLEXIBLE_TRACK_NEWTON_TOLERANCE
-    assert _solver_settings(_scenario(tmp_path, "rigid_cn60")).newton_tolerance == DEFAULT_NEWTON_TOLERANCE
+    for track in ("slab_floating", "ballast_uic54"):
+        settings = _solver_settings(_scenario(tmp_path, track))
+        assert settings.spectral_radius == FLEXIBLE_TRACK_SPECTRAL_RADIUS
+        assert settings.newton_tolerance == DEFAULT_NEWTON_TOLERANCE
+    assert _solver_settings(_scenario(tmp_path, "rigid_cn60")).spectral_radius == DEFAULT_SPECTRAL_RADIUS
     sc = _scenario(tmp_path, "slab_floating")
-    sc = sc.with_settings(run=sc.settings.run.replace(newton_tolerance=2e-2))
-    assert _solver_settings(sc).newton_tolerance == 2e-2
+    sc = sc.with_settings(run=sc.settings.run.replace(spectral_radius=0.8))
+    assert _solver_settings(sc).spectral_radius == 0.8
+
+
+def test_flexible_track_runs_exudyn_at_its_spectral_radius(ballast_run):
+    from vtsim.params.schemas_scenario import FLEXIBLE_TRACK_SPECTRAL_RADIUS
+
+    _, r = ballast_run
+    # what Exudyn's solver ran with (read from its settings during the run), and the track's own method
+    assert r.metadata["solver_used"]["spectral_radius"] == pytest.approx(FLEXIBLE_TRACK_SPECTRAL_RADIUS)
+    assert r.metadata["solver"]["spectral_radius"] == pytest.approx(FLEXIBLE_TRACK_SPECTRAL_RADIUS)
 
 
 SHORT_CURVE = ('[layout]\ndirection = "left"\nsections = [{ kind = "tangent", length = "14 m" }, '
@@ -196,23 +208,26 @@ SHORT_CURVE = ('[layout]\ndirection = "left"\nsections = [{ kind = "tangent", le
 
 @pytest.mark.slow
 def test_quasi_static_curving_on_slab_track_is_converged_at_the_fast_preset(tmp_path):
-    """The metro car into the R = 400 m circle on the slab track: the fast preset (1 ms, the flexible track's
-    Newton tolerance) against the same model at a quarter of the step and the tolerance 1e-4 (a convergence check;
-    that run's own means agree with one at 0.125 ms within 3 N and 0.02 um). The mean wheel forces and lateral
-    positions over the circle must agree as well as rigid track's fast preset agrees with its converged run
-    (8 N on Y, 3.4 um): at the tolerance 1e-2 the slab track's lateral force was 140 N and a wheelset's lateral
-    position 14 um off (3e-3: 12 N and 1.0 um). The peaks are not compared: on the slab track they change by 3-9 %
-    of their range between steps of 1, 0.25 and 0.125 ms (the rail's high-frequency response)."""
-    from vtsim.params.schemas_scenario import FLEXIBLE_TRACK_NEWTON_TOLERANCE
+    """The metro car into the R = 400 m circle on the slab track: the fast preset (1 ms, the Newton tolerance 1e-2,
+    the flexible track's spectral radius) against the same model at a quarter of the step, the tolerance 1e-4 and
+    Exudyn's default spectral radius 0.9 (a convergence check; that run's own means agree with one at 0.125 ms
+    within 3 N and 0.02 um). The mean wheel forces and lateral positions over the circle must agree as well as
+    rigid track's fast preset agrees with its converged run (8 N on Y, 3.4 um). Measured: 13 N on Q and Y,
+    0.3 um; at the spectral radius 0.9 and the tolerance 1e-2 the slab track's lateral force was 140 N and a
+    wheelset's lateral position 14 um off. The peaks are not compared: on the slab track they change by 3-9 % of
+    their range between steps of 1, 0.25 and 0.125 ms (the rail's high-frequency response)."""
+    from vtsim.params.schemas_scenario import DEFAULT_NEWTON_TOLERANCE, FLEXIBLE_TRACK_SPECTRAL_RADIUS
 
     body = ('vehicle = "metro_b"\ntrack = "slab_floating"\nspeed = "60 km/h"\n' + SHORT_CURVE +
             '[contact]\nnormal = "hertz"\ntangential = "fastsim"\n[output]\nplots = false\n')
     (tmp_path / "fast.toml").write_text(body + '[run]\nduration = "5 s"\npreset = "fast"\n')
     (tmp_path / "ref.toml").write_text(body + '[run]\nduration = "5 s"\nsolver = "GeneralizedAlpha"\n'
-                                       'time_step = "0.25 ms"\nnewton_tolerance = 1e-4\n')
+                                       'time_step = "0.25 ms"\nnewton_tolerance = 1e-4\nspectral_radius = 0.9\n')
     fast = simulate(load_scenario(tmp_path / "fast.toml"))
     ref = simulate(load_scenario(tmp_path / "ref.toml"))
-    assert fast.metadata["solver"]["newton_tolerance"] == FLEXIBLE_TRACK_NEWTON_TOLERANCE
+    assert fast.metadata["solver"]["newton_tolerance"] == DEFAULT_NEWTON_TOLERANCE
+    assert fast.metadata["solver_used"]["spectral_radius"] == pytest.approx(FLEXIBLE_TRACK_SPECTRAL_RADIUS)
+    assert ref.metadata["solver_used"]["spectral_radius"] == pytest.approx(0.9)
     labels = ref.group_labels("body")
     carriers = [i for i, b in enumerate(labels) if b.startswith("ws")]
     s = ref["body.s"][:, carriers]

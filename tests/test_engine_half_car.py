@@ -6,10 +6,10 @@ The paper finds the vertical contact force oscillating by "around 6.7 % of the s
 characteristics of the track-vehicle system" (its results section, Fig. 10; it does not name the frequency, and its
 run starts from the wheel set on the track, Fig. 2); the steady excitation of a smooth track is the sleeper passing,
 V / 0.6 m = 64.8 Hz. Measured on the whole example (0.05-0.51 s,
-0.25 ms step): mean wheel load within 0.003 % of the static load; the force is periodic with the sleeper passing;
-peak to peak 1.95 % of the static load, a third of the paper's 6.7 % (its model: a 7 m solid-element track started
+0.25 ms step): mean wheel load within 0.004 % of the static load; the force is periodic with the sleeper passing;
+peak to peak 1.92 % of the static load, a third of the paper's 6.7 % (its model: a 7 m solid-element track started
 with the wheel at rest on it); the lines at V / 0.6 m (64.5 Hz in the spectrum's bins) and its second harmonic
-(129 Hz) have amplitudes of 0.35 % and 0.39 % (least-squares fits).
+(129 Hz) have amplitudes of 0.35 % and 0.40 % (least-squares fits).
 The second harmonic coincides with the passing of the rail beam elements (two per bay, 0.3 m: V / 0.3 m), so part
 of it is the mesh, not the track.
 """
@@ -102,7 +102,7 @@ def test_half_car_wheel_load_at_sleeper_passing_short():
 def test_half_car_wheel_load_oscillation_whole_example():
     """The whole example (0.51 s): (a), (b) and the size of the oscillation against the paper's 6.7 %.
 
-    Measured: peak to peak 1.95 % of the static load (paper: around 6.7 %, Fig. 10), amplitude of the V / 0.6 m
+    Measured: peak to peak 1.92 % of the static load (paper: around 6.7 %, Fig. 10), amplitude of the V / 0.6 m
     harmonic 0.35 %. The paper does not say whether its figure is the peak-to-peak value or the amplitude, so only
     a defensible range is asserted: an oscillation between 1 % and 20 % of the static load peak to peak.
     """

@@ -415,3 +415,19 @@ def test_newton_tolerance_is_refused_with_an_explicit_solver_and_used_with_an_im
     assert _solver_settings(load_scenario(path)).newton_tolerance == 1e-3
     path = _scenario(tmp_path, body, name="u.toml")
     assert _solver_settings(load_scenario(path)).newton_tolerance == 1e-2
+
+
+def test_spectral_radius_is_refused_outside_generalised_alpha_and_used_with_it(tmp_path):
+    body = 'vehicle = "metro_b"\ntrack = "rigid_cn60"\n' + R400
+    for i, run in enumerate(('preset = "reference"\nspectral_radius = 0.5\n',
+                             'solver = "TrapezoidalIndex2"\ntime_step = "1 ms"\nspectral_radius = 0.5\n')):
+        message = _refused(_scenario(tmp_path, body, run='[run]\ndistance = "100 m"\n' + run, name=f"s{i}.toml"))
+        assert f"s{i}.toml" in message and "spectral_radius" in message and "only with GeneralizedAlpha" in message
+    message = _refused(_scenario(tmp_path, body, run='[run]\ndistance = "100 m"\npreset = "fast"\n'
+                                                     'spectral_radius = 1.5\n', name="s2.toml"))
+    assert "s2.toml" in message and "spectral_radius" in message and "<= 1" in message
+    from vtsim.simulation import _solver_settings
+
+    path = _scenario(tmp_path, body, run='[run]\ndistance = "100 m"\npreset = "fast"\nspectral_radius = 0.6\n',
+                     name="t.toml")
+    assert _solver_settings(load_scenario(path)).spectral_radius == 0.6

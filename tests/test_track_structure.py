@@ -506,3 +506,28 @@ def test_describe_and_dof_density(ballasted, slab):
     for ts in (a, b):
         text = ts.describe()
         assert str(ts.n_dof) in text and "Euler-Bernoulli" in text
+
+
+@pytest.mark.parametrize("rho", [0.0, 0.3, 0.5, 0.9, 1.0])
+def test_massless_coordinates_error_decays_by_the_spectral_radius(rho):
+    """A coordinate without mass has its displacement fixed by its equation; the generalised-alpha method's
+    velocity and acceleration of it follow from the integration formulas (Arnold and Brüls 2007, eqs. 8-10). For
+    the errors with the displacement exact, ``h^2 e_a' = -(h e_v + h^2 (1/2 - beta) e_a) / beta`` and
+    ``h e_v' = h e_v + h^2 ((1 - gamma) e_a + gamma e_a')``: hand calculation gives the double eigenvalue -rho of
+    this recursion with Chung and Hulbert's parameters, so such an error decays by rho a step (why flexible track
+    runs at a lower spectral radius than rigid track). Iterated here from a unit error in the acceleration."""
+    from vtsim.engine.track_integrator import generalized_alpha_parameters
+
+    _, _, beta, gamma = generalized_alpha_parameters(rho)
+    ev, ea = 0.0, 1.0                       # h e_v, h^2 e_a
+    norms = []
+    for _ in range(40):
+        ea_new = -(ev + (0.5 - beta) * ea) / beta
+        ev = ev + (1.0 - gamma) * ea + gamma * ea_new
+        ea = ea_new
+        norms.append(np.hypot(ev, ea))
+    if rho == 0.0:
+        assert norms[2] < 1e-12
+    else:
+        # a double eigenvalue: the ratio of successive norms tends to rho (within (k + 1) / k at step k)
+        assert norms[-1] / norms[-2] == pytest.approx(rho, rel=0.05)

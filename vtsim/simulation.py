@@ -283,7 +283,8 @@ def shortest_feature_time(scenario) -> float | None:
 
 def _solver_settings(scenario):
     from vtsim.engine.model import SolverSettings
-    from vtsim.params.schemas_scenario import DEFAULT_NEWTON_TOLERANCE, FLEXIBLE_TRACK_NEWTON_TOLERANCE
+    from vtsim.params.schemas_scenario import (DEFAULT_NEWTON_TOLERANCE, DEFAULT_SPECTRAL_RADIUS,
+                                               FLEXIBLE_TRACK_SPECTRAL_RADIUS)
 
     run = scenario.run
     names = {"RK44": "rk44", "DOPRI5": "dopri5", "ODE23": "ode23", "GeneralizedAlpha": "generalized_alpha",
@@ -296,14 +297,15 @@ def _solver_settings(scenario):
         if passage is not None:
             step = min(step, passage / STEPS_PER_FEATURE)
     output_step = max(step, 1e-3)
-    if run.newton_tolerance is not None:
-        tolerance = run.newton_tolerance
+    tolerance = run.newton_tolerance if run.newton_tolerance is not None else DEFAULT_NEWTON_TOLERANCE
+    if run.spectral_radius is not None:
+        rho = run.spectral_radius
     elif scenario.track.structure.kind != "rigid":
-        tolerance = FLEXIBLE_TRACK_NEWTON_TOLERANCE
+        rho = FLEXIBLE_TRACK_SPECTRAL_RADIUS   # the track's massless coordinates need the damping (the constant's note)
     else:
-        tolerance = DEFAULT_NEWTON_TOLERANCE
+        rho = DEFAULT_SPECTRAL_RADIUS
     return SolverSettings(method=method, step=step, output_step=output_step, newton_tolerance=tolerance,
-                          patch_every=int(scenario.output.patch_every))
+                          spectral_radius=rho, patch_every=int(scenario.output.patch_every))
 
 
 def _patch_output(scenario, topology):

@@ -33,7 +33,7 @@ import exudyn.itemInterface as eii
 from vtsim.engine.recorder import all_finite
 from vtsim.engine import fast_element
 from vtsim.engine.wheel_rail import WheelRailElement
-from vtsim.params.schemas_scenario import DEFAULT_NEWTON_TOLERANCE
+from vtsim.params.schemas_scenario import DEFAULT_NEWTON_TOLERANCE, DEFAULT_SPECTRAL_RADIUS
 from vtsim.vehicle.statics import GRAVITY
 from vtsim.vehicle.topology import SPINNING_KINDS
 
@@ -65,7 +65,8 @@ class SolverSettings:
     spectral_radius : float
         Generalised-alpha: spectral radius at infinite frequency (1: no numerical damping; Exudyn's default 0.9
         damps the modes far above 1 / step slightly, Arnold and Brüls, Convergence of the generalized-alpha scheme
-        for constrained mechanical systems, 2007).
+        for constrained mechanical systems, 2007). A flexible track's massless coordinates need less
+        (:data:`vtsim.params.schemas_scenario.FLEXIBLE_TRACK_SPECTRAL_RADIUS`).
     """
 
     method: str = "rk44"
@@ -75,7 +76,7 @@ class SolverSettings:
     rtol: float = 1e-6
     atol: float = 1e-7
     newton_tolerance: float = DEFAULT_NEWTON_TOLERANCE
-    spectral_radius: float = 0.9
+    spectral_radius: float = DEFAULT_SPECTRAL_RADIUS
 
 
 @dataclass
@@ -770,7 +771,7 @@ class VehicleModel:
                 ga = ti.generalizedAlpha
                 self.solver_used = {"solver_type": str(ti.solverType), "use_newmark": bool(ga.useNewmark),
                                     "use_index2_constraints": bool(ga.useIndex2Constraints),
-                                    "step": float(settings.step)}
+                                    "spectral_radius": float(ga.spectralRadius), "step": float(settings.step)}
             if t + tolerance < state["next_output"]:
                 return True
             state["next_output"] = (np.floor((t + tolerance) / settings.output_step) + 1) * settings.output_step

@@ -279,6 +279,7 @@ class Scenario:
                      f"{format_quantity(self.run_distance, 'length')}, solver {r.solver_name}, "
                      f"step {format_quantity(r.step, 'time')}" + (f" (preset {r.preset})" if r.preset else "")
                      + (f", Newton tolerance {r.newton_tolerance:g}" if r.newton_tolerance is not None else "")
+                     + (f", spectral radius {r.spectral_radius:g}" if r.spectral_radius is not None else "")
                      + ("" if r.hold_speed else "; free running from the initial speed (the distance at that speed)"))
         o = self.output
         if o.patch_every:

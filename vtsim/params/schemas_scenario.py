@@ -38,12 +38,20 @@ IMPLICIT_SOLVERS = ("GeneralizedAlpha", "TrapezoidalIndex2")
 #: Enough for the metro cars (tests/test_engine_solvers.py); the tram with independent wheels needs 1e-3, see
 #: examples/tram_curve_R50.toml.
 DEFAULT_NEWTON_TOLERANCE = 1e-2
-#: The same on a flexible track (slab, ballast) unless a scenario sets one. At 1e-2 the residual left in each step
-#: biases the quasi-static curving there: the metro car in the R = 400 m circle on the slab track, means over the
-#: circle against a converged run (0.25 ms, 1e-4), has a lateral force 140 N and a wheelset's lateral position
-#: 14 um off, where rigid track at 1e-2 has 8 N and 3.4 um. At 3e-3: 12 N and 1.0 um (1e-3: 9 N and 0.3 um), for
-#: 35 % more force evaluations on tangent track and as many in the circle (docs/engine.md, "Known limits").
-FLEXIBLE_TRACK_NEWTON_TOLERANCE = 3e-3
+#: Spectral radius at infinite frequency of the generalised-alpha method unless a scenario sets one (Exudyn's
+#: default; it damps the modes far above 1 / step slightly).
+DEFAULT_SPECTRAL_RADIUS = 0.9
+#: The same on a flexible track (slab, ballast). There the rail's motion at the wheels is a set of massless
+#: coordinates of the vehicle's solver, and the method's velocities and accelerations of a coordinate without mass
+#: carry an error mode that decays only by the factor -rho per step (the double eigenvalue of the method's
+#: recursion with the displacement given, docs/engine.md, "Flexible track"). The rail's roll is interpolated
+#: linearly along its elements, so every rail node a wheel passes kinks that motion and excites the mode; at
+#: rho = 0.9 it spoils Exudyn's predictor (its track coordinates 5-7 um off at 60 km/h on the slab track, 50 um at
+#: 140 km/h on the ballasted track), the Newton iteration takes more steps and Jacobians and, at the tolerance
+#: 1e-2, leaves a bias (140 N in the lateral force). At 0.5: the predictor within 0.4-0.6 um, and the metro car
+#: through the R = 400 m circle on the slab track needs half the force evaluations and a tenth of the Jacobians,
+#: its mean forces over the circle within 13 N of a converged run.
+FLEXIBLE_TRACK_SPECTRAL_RADIUS = 0.5
 
 
 def _increasing(key, values):
@@ -204,7 +212,11 @@ class Run(Schema):
     newton_tolerance: float | None = quantity(
         "dimensionless", gt=0.0, lt=1.0, default=None,
         doc="implicit solvers: factor by which Newton's iteration must reduce the residual of a step (default "
-            f"{DEFAULT_NEWTON_TOLERANCE:g}, on flexible track {FLEXIBLE_TRACK_NEWTON_TOLERANCE:g})")
+            f"{DEFAULT_NEWTON_TOLERANCE:g})")
+    spectral_radius: float | None = quantity(
+        "dimensionless", ge=0.0, le=1.0, default=None,
+        doc="generalised-alpha: spectral radius at infinite frequency, from 0 (the most numerical damping) to 1 "
+            f"(none; default {DEFAULT_SPECTRAL_RADIUS:g}, on flexible track {FLEXIBLE_TRACK_SPECTRAL_RADIUS:g})")
 
     def _validate(self):
         if (self.duration is None) == (self.distance is None):
@@ -216,6 +228,10 @@ class Run(Schema):
             raise FieldError("newton_tolerance", self.newton_tolerance,
                              f"no value with the explicit solver {self.solver_name} (only with "
                              f"{' or '.join(IMPLICIT_SOLVERS)}, e.g. the 'fast' and 'accurate' presets)")
+        if self.spectral_radius is not None and self.solver_name != "GeneralizedAlpha":
+            raise FieldError("spectral_radius", self.spectral_radius,
+                             f"no value with the solver {self.solver_name} (only with GeneralizedAlpha, e.g. the "
+                             "'fast' and 'accurate' presets; TrapezoidalIndex2 is its spectral radius 1)")
 
     @property
     def solver_name(self) -> str:
