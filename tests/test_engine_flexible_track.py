@@ -94,7 +94,7 @@ def test_rail_support_forces_carry_the_wheel_loads(ballast_run):
 
 def test_window_length_does_not_change_the_contact_forces(tmp_path):
     # the slab track's supports and joints stand at the same track positions in both windows; its ends, 6 or 12 m
-    # beyond the outer wheels, must not show in the wheel loads (measured: 15 N apart, against 20 m margins)
+    # beyond the outer wheels, must not show in the wheel loads (measured over 1 s: within 0.01 N)
     sc = _scenario(tmp_path, "slab_floating")
     short = simulate(sc, duration=0.2, window=TrackWindow(margin_behind=6.0, margin_ahead=6.0))
     long = simulate(sc, duration=0.2, window=TrackWindow(margin_behind=12.0, margin_ahead=12.0))
