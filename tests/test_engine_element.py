@@ -20,6 +20,7 @@ import pytest
 
 from engine_support import metro_car_at_rest_state
 from vtsim.contact import ContactModel, FrictionModel, FrictionProfile, FrictionZone, Material
+import vtsim.engine.fast_element as fe
 from vtsim.engine.wheel_rail import WheelRailElement, rotation_from_rotation_vector
 
 MATERIAL = Material(E=2.1e11, nu=0.28)
@@ -295,3 +296,34 @@ def test_element_reads_roll_slices_as_the_table(metro, normal, tangential):
         u = (side * roll - table.roll[0]) / (table.roll[1] - table.roll[0])
         n_between += int(np.count_nonzero((u % 1.0 > 0.05) & (u % 1.0 < 0.95)))
     assert n_between > 20
+
+
+def test_normal_damping_is_bounded_by_the_elastic_force_at_a_contact_onset(metro):
+    """A wheelset lowered onto its rails at 50 mm/s, its height scanned across the contacts' onset in 0.5 um steps.
+    The transmitted normal force of each loaded slot is the patch (elastic) force plus the dashpot ``c v_n``
+    bounded by that force, so a contact's force starts from zero: with a plain dashpot it jumped at the onset by
+    ``c v_n`` = 1e5 N s/m x 0.05 m/s = 5 kN (hand calculation), where the Hertz force of the first micrometre is
+    about 0.1 kN."""
+    el, (pos, rot, vel, om) = metro
+    c = el.normal_damping
+    b = int(el.wheels.body[0])
+    w0 = 0
+    tread = []
+    for dz in np.arange(150e-6, 0.0, -0.5e-6):
+        p, v = pos.copy(), vel.copy()
+        p[b, 2] += dz
+        v[b, 2] -= 0.05
+        el.evaluate(p, rot, v, om)
+        last = el.last
+        fn = np.asarray(last["normal_force"])
+        tread.append(fn[w0].max())
+        # the element's rows of the patch (elastic) force and the approach rate
+        patch, visc = last._sc[fe.SC_P_NORMAL_FORCE], c * last._sc[fe.SC_APPROACH_RATE]
+        loaded = np.asarray(last["active"]) & (patch > 0)
+        assert np.all((fn[loaded] >= 0.0) & (fn[loaded] <= 2.0 * patch[loaded] * (1 + 1e-12)))
+        free = loaded & (np.abs(visc) < patch)
+        np.testing.assert_allclose(fn[free], patch[free] + visc[free], rtol=1e-12)
+    tread = np.array(tread)
+    on = int(np.argmax(tread > 0.0))
+    assert on > 0 and tread[on - 1] == 0.0 and tread.max() > 10e3     # the scan crosses the onset into contact
+    assert np.max(np.diff(tread[on - 1:on + 10])) < 500.0             # no step at the onset (5 kN before)

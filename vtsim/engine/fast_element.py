@@ -492,9 +492,14 @@ def _element_core(position, rotation, velocity, omega, centre, s, origin, rot, i
                 sc[SC_P_SEMI_AXIS_B, w, k] = pout[P_SEMI_AXIS_B]
                 sc[SC_P_PEAK_PRESSURE, w, k] = pout[P_PEAK_PRESSURE]
                 sc[SC_P_FRICTION_MEAN, w, k] = pout[P_FRICTION_MEAN]
-                # viscous part on the approach rate; the creep forces follow the transmitted normal force
-                on = 1.0 if Fn > 0 else 0.0
-                fn = max(Fn + damping * approach * on, 0.0)
+                # viscous part on the approach rate, bounded by the elastic force so that it vanishes with the
+                # penetration: the force then starts and ends continuously with a contact, where a linear dashpot
+                # alone jumps by its damping times the approach rate (the discontinuity of the Kelvin-Voigt contact
+                # at impact that Hunt and Crossley, J. Appl. Mech. 42, 1975, remove by damping proportional to the
+                # elastic force). On a flexible track that jump (1.7 kN at a flange's onset, the rail's velocity in
+                # the approach) stalled Newton's iteration. The creep forces follow the transmitted normal force.
+                visc = min(max(damping * approach, -Fn), Fn)
+                fn = Fn + visc
                 scale = fn / Fn if Fn > 0 else 0.0
                 fx = px * scale
                 fy = py * scale
@@ -973,7 +978,14 @@ def jacobian_kernel(out, position, rotation, omega, cf, ci, f_q, f_v, jac):
             fn_p = sc[SC_P_NORMAL_FORCE, w, k]
             delta = max(sc[SC_P_PENETRATION, w, k], 1e-9)
             kn = 1.5 * fn_p / delta
-            cn = damping if sc[SC_NORMAL_FORCE, w, k] > 0.0 else 0.0
+            # the viscous part as the element bounds it: between -fn_p and fn_p it is the dashpot's; bounded above,
+            # the force is twice the elastic one, below it is zero
+            visc = damping * sc[SC_APPROACH_RATE, w, k]
+            cn = damping if (fn_p > 0.0 and abs(visc) < fn_p) else 0.0
+            if fn_p > 0.0 and visc >= fn_p:
+                kn *= 2.0
+            elif not visc > -fn_p:
+                kn = 0.0
             # n^T A (translation and body-frame rotation), without the spin about the own axle (body y): it turns
             # an axisymmetric wheel into itself and leaves the penetration as it is
             for j in range(6):
