@@ -14,7 +14,10 @@ factorisation and the recording), force evaluations and Jacobians per simulated 
 DOFs, of them the rail DOFs the wheels reach), and the ratio of the solve time to the rigid track's. A short warm-up
 run of each case first loads (or compiles) the numba kernels.
 
-Run:  python benchmarks/bench_flexible_track.py [--duration 1] [--margins 4,20,40] [--curve 4]
+With ``--main-job N`` it also runs the whole main job on rigid and on slab track (their shipped examples, 18 s
+each), alternated N times, and prints the ratio of each pair.
+
+Run:  python benchmarks/bench_flexible_track.py [--duration 1] [--margins 4,20,40] [--curve 4] [--main-job 2]
 """
 from __future__ import annotations
 
@@ -75,6 +78,8 @@ def main(argv=None):
     parser.add_argument("--margins", default="4,20,40", help="slab window margins to compare, m")
     parser.add_argument("--curve", type=float, default=0.0,
                         help="simulated seconds of the rigid and slab cases that run into the circle (0: none)")
+    parser.add_argument("--main-job", type=int, default=0, metavar="PAIRS",
+                        help="also the whole main job on slab and on rigid track, alternated this many times")
     args = parser.parse_args(argv)
     margins = [float(m) for m in args.margins.split(",") if m]
     print(f"load average before: {os.getloadavg()[0]:.2f}")
@@ -105,7 +110,32 @@ def main(argv=None):
     for row in rows:
         print(f"{row[0]:24s} {row[1]:10.2f} {row[2]:10.2f} {row[3]:9.0f} {row[4]:7.0f} {row[5]:9.1f} {row[6]:6d} "
               f"{row[7]:8d} {row[8]:8.2f} {row[9]:10.1f}")
+    if args.main_job:
+        main_job(args.main_job)
     print(f"load average after: {os.getloadavg()[0]:.2f}")
+
+
+def main_job(pairs):
+    """The whole main job (examples/metro_curve_R400.toml, 18 s) on rigid track and on the slab track
+    (examples/metro_curve_R400_slab.toml), alternated ``pairs`` times: solve seconds per simulated second and the
+    ratio of each pair, so that a change of the machine's load between the two runs of a pair shows."""
+    from vtsim.params import load_scenario
+    from vtsim.simulation import simulate
+
+    names = ("metro_curve_R400", "metro_curve_R400_slab")
+    for name in names:      # warm-up: the kernels and the contact tables
+        simulate(load_scenario(name), duration=0.01)
+    print(f"{'main job':24s} {'solve s/s':>10s} {'evals/s':>9s} {'jac/s':>7s} {'status':>10s}")
+    for _ in range(pairs):
+        solve = {}
+        for name in names:
+            r = simulate(load_scenario(name))
+            m = r.metadata
+            sim_t = max(m["simulated_time"], 1e-9)
+            solve[name] = m["solve_wall_time"] / sim_t
+            print(f"{name:24s} {solve[name]:10.2f} {m['force_evaluations'] / sim_t:9.0f} "
+                  f"{m['jacobian_evaluations'] / sim_t:7.0f} {m['status']:>10s}  ({sim_t:.1f} s simulated)")
+        print(f"{'slab / rigid':24s} {solve[names[1]] / solve[names[0]]:10.2f}")
 
 
 if __name__ == "__main__":
