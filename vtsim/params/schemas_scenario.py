@@ -43,7 +43,7 @@ DEFAULT_NEWTON_TOLERANCE = 1e-2
 DEFAULT_SPECTRAL_RADIUS = 0.9
 #: The same on a flexible track (slab, ballast). There the rail's motion at the wheels is a set of massless
 #: coordinates of the vehicle's solver, and the method's velocities and accelerations of a coordinate without mass
-#: carry an error mode that decays only by the factor -rho per step (the double eigenvalue of the method's
+#: carry an error mode that flips sign and decays only by rho per step (the double eigenvalue -rho of the method's
 #: recursion with the displacement given, docs/engine.md, "Flexible track"). The rail's roll is interpolated
 #: linearly along its elements, so every rail node a wheel passes kinks that motion and excites the mode; at
 #: rho = 0.9 it spoils Exudyn's predictor (its track coordinates 5-7 um off at 60 km/h on the slab track, 50 um at
