@@ -869,7 +869,8 @@ def jacobian_kernel(out, position, rotation, omega, cf, ci, f_q, f_v, jac):
     """Jacobian of the wheel–rail generalised forces, added into ``jac`` (6 B, 6 B) as ``-(f_q dQ/dq + f_v
     dQ/dq_t)`` (the sign and factors of Exudyn's ``jacobianUserFunction``: the derivative of the left-hand side).
 
-    ``out`` is the flat result of :func:`element_kernel` at this state; ``omega`` the global angular velocities. Per loaded contact slot of wheel body ``b``, with
+    ``out`` is the flat result of :func:`element_kernel` at this state; ``omega`` the global angular velocities.
+    Per loaded contact slot of wheel body ``b``, with
     ``a`` the arm from the body centre to the wheel material at the contact, ``n`` the normal, ``u``, ``v`` the
     tangents and ``V`` the rolling speed:
 
@@ -886,8 +887,9 @@ def jacobian_kernel(out, position, rotation, omega, cf, ci, f_q, f_v, jac):
 
     The rotation columns are derivatives with respect to the body-frame rotation increment, the Newton increment of
     the wheel body's Lie-group node (:func:`increment_map`; the kinematics gives them directly). Left out (small
-    against these, or not cheap): the change of the contact geometry (contact angle, position, radius) with the pose, the change of the creep coefficients
-    with the normal force, and the dependence of the creepages on the rolling speed ``V``.
+    against these, or not cheap): the change of the contact geometry (contact angle, position, radius) with the
+    pose, the change of the creep coefficients with the normal force, and the dependence of the creepages on the
+    rolling speed ``V``.
     """
     nb = position.shape[0]
     w_body = _iv(ci, _I_W_BODY)

@@ -366,7 +366,8 @@ def coupling_jacobian_kernel(out, o_wh, o_rot, o_vec, o_st, w_body, side, nomina
     * the wheel body's generalised loads (global force, body-frame moment ``R^T m``) take ``-(f_q S_r B + f_v S_u
       Bv)``;
     * a wheel body's motion moves the offsets the other way, through the track's lateral, vertical and roll axes
-      at its taping-line centre (``C``, the rotation columns those of the body-frame increment of the wheel body's Lie-group node)
+      at its taping-line centre (``C``, the rotation columns those of the body-frame increment of the wheel
+      body's Lie-group node)
       and the material velocities at its loaded contact (``D``, body-frame angular velocity);
     * the loads on the rail, ``(Fy, Fz, Mx) = H^T`` (y, z of minus the wheel's force) with the normal-force-weighted
       arms ``(ay, az)`` of the contacts about the rail's beam axis (their change left out).
