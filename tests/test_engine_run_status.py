@@ -76,15 +76,19 @@ def test_ctrl_c_in_the_force_function_is_an_interruption():
     solver = SolverSettings(step=5e-4, output_step=1e-3)
     asm = assemble(single_wheelset(), layout, conical_wheel_table(R0, 0.05, B0), linear_creep(), 5.0,
                    solver=solver, duration=0.1, nominal_half_spacing=B0)
-    evaluate, calls = asm.element.evaluate, []
+    calls = []
 
-    def interrupted_after_100_calls(*args, **kw):
-        calls.append(1)
-        if len(calls) > 100:
-            raise KeyboardInterrupt
-        return evaluate(*args, **kw)
+    def interrupted_after_100_calls(evaluate):
+        def call(*args, **kw):
+            calls.append(1)
+            if len(calls) > 100:
+                raise KeyboardInterrupt
+            return evaluate(*args, **kw)
+        return call
 
-    asm.element.evaluate = interrupted_after_100_calls
+    # the element's Python path and the one-call force function (rigid, smooth track) both count
+    asm.element.evaluate = interrupted_after_100_calls(asm.element.evaluate)
+    asm.element.fast.vehicle_forces = interrupted_after_100_calls(asm.element.fast.vehicle_forces)
     status, message = asm.model.run(0.1, solver)
     assert status == "interrupted" and "Ctrl-C" in message
     assert 0 < asm.recorder.n < 50

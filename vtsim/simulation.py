@@ -178,16 +178,17 @@ def build_layout(scenario):
 
 
 def _speed_reference(scenario, start_s):
+    from vtsim.engine.model import SpeedTable
     from vtsim.params.schemas_scenario import SpeedProfile
 
     if isinstance(scenario.speed, SpeedProfile):
         table_s = np.asarray(scenario.speed.distance) + start_s
         table_v = np.asarray(scenario.speed.speed)
-        return float(table_v[0]), lambda t, s: float(np.interp(s, table_s, table_v))
+        return float(table_v[0]), SpeedTable(table_s, table_v)
     v = float(scenario.speed)
     if not scenario.run.hold_speed:
         return v, None       # free running from the initial speed
-    return v, lambda t, s: v
+    return v, SpeedTable([0.0], [v])
 
 
 def _torques(scenario, n_wheelsets, start_s, controlled=False):

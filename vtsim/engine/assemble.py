@@ -10,7 +10,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from vtsim.engine.model import ExternalLoads, FailureLimits, SolverSettings, VehicleModel
+from vtsim.engine.model import ExternalLoads, FailureLimits, SolverSettings, SpeedTable, VehicleModel
 from vtsim.engine.nonlinear import NonlinearConnections
 from vtsim.engine.recorder import PatchOutput, Recorder
 from vtsim.engine.fast_element import IRR_DZ, N_IRR
@@ -125,8 +125,10 @@ def assemble(topology, layout, table, contact_model, speed: float, *, irregulari
         plus the vehicle length behind it, i.e. the rear wheelset at s >= 1 m).
     nominal_half_spacing : float, m, optional
         Lateral position of the taping lines of a centred wheelset (default: from the topology's wheels).
-    speed_reference : "hold", None or callable
-        ``"hold"``: hold the initial speed; None: coast freely; callable ``v(t, s)``: a speed profile.
+    speed_reference : "hold", None, SpeedTable or callable
+        ``"hold"``: hold the initial speed; None: coast freely; a :class:`~vtsim.engine.model.SpeedTable` or a
+        callable ``v(t, s)``: a speed profile (a table runs inside the compiled force function, another callable in
+        Python).
     torques : sequence of (wheelset index, callable T(t, s))
         Traction (positive) or braking torques on wheelsets (0-based); the reaction acts on the bogie.
     traction : vtsim.traction.loop.DriveControl, optional
@@ -252,8 +254,7 @@ def assemble(topology, layout, table, contact_model, speed: float, *, irregulari
     nonlinear = NonlinearConnections(topology, statics.connection_force, positions, origin)
     drive_bodies = [i for i, b in enumerate(topology.bodies) if b.kind == "carbody"] or [0]
     if speed_reference == "hold":
-        v_hold = float(speed)
-        speed_ref = lambda t, s: v_hold  # noqa: E731
+        speed_ref = SpeedTable([0.0], [float(speed)])
     else:
         speed_ref = speed_reference
     torque_items = []

@@ -136,13 +136,29 @@ class RunStopped(RuntimeError):
     """Raised inside the run when a failure limit is exceeded (caught by :meth:`VehicleModel.run`)."""
 
 
+class SpeedTable:
+    """A reference speed ``v(s)`` (m/s) that depends on the track position only: linear in the table ``s`` (m),
+    ``v`` (m/s), constant beyond its ends (one entry: a constant speed). Called as ``v_ref(t, s)``. The
+    compiled force function takes it as it is; any other callable ``v_ref(t, s)`` runs in Python."""
+
+    def __init__(self, s, v):
+        self.s = np.ascontiguousarray(np.atleast_1d(s), dtype=float)
+        self.v = np.ascontiguousarray(np.atleast_1d(v), dtype=float)
+        if self.s.shape != self.v.shape or self.s.size == 0 or np.any(np.diff(self.s) <= 0):
+            raise ValueError(f"speed table: {self.s.size} positions and {self.v.size} speeds; expected as many, "
+                             "at least one, positions increasing")
+
+    def __call__(self, t, s):
+        return float(np.interp(s, self.s, self.v))
+
+
 @dataclass
 class ExternalLoads:
     """Drive and torques, evaluated in the force function.
 
     Attributes
     ----------
-    speed_reference : callable or None
+    speed_reference : SpeedTable, callable or None
         ``v_ref(t, s) -> m/s``; None: coasting (no drive force).
     drive_gain : float, 1/s
         Proportional gain of the speed holding: force ``-gain * m_total * (v - v_ref)`` on the carbodies.
@@ -294,6 +310,11 @@ class VehicleModel:
         #: Exudyn's ODE2 indices of the vehicle object's coordinates, in its order
         self._object_index = np.concatenate([self._coordinate_index, self._track_index, self._rotor_index])
         self.energy = None
+        #: the drive of the one-call force function (:func:`fast_element.vehicle_forces_kernel`), or None where a
+        #: load of the Python path is there (flexible track, track irregularity, nonlinear suspension, torques,
+        #: traction, motor rotors, a speed reference that is not a SpeedTable)
+        self._fused_drive = self._one_call_drive()
+        self._gf = np.zeros(6 * self.n_bodies)
         self.evaluations = 0
         self.jacobians = 0
         self._evaluated = None
@@ -354,6 +375,20 @@ class VehicleModel:
         return fast_element.state_kernel(np.ascontiguousarray(q, dtype=float), np.ascontiguousarray(q_t, dtype=float),
                                          self.reference_positions, self.rotation_kinds)
 
+    def _one_call_drive(self):
+        """``(drive bodies, gain x mass, table s, table v)`` for :func:`fast_element.vehicle_forces_kernel`, or
+        None where the force function needs its Python path."""
+        loads, el = self.loads, self.element
+        if (self.track is not None or self.nonlinear is not None or el.irregularity is not None
+                or el.rail_motion is not None or loads.torques or loads.traction is not None):
+            return None
+        ref = loads.speed_reference
+        if ref is None or not len(self._drive_index):
+            return (np.zeros(0, dtype=np.int64), 0.0, np.zeros(1), np.zeros(1))
+        if not isinstance(ref, SpeedTable):
+            return None
+        return (self._drive_index.astype(np.int64), float(loads.drive_gain * loads.total_mass), ref.s, ref.v)
+
     def generalized_forces(self, t, q, q_t, distributions=False):
         """Generalised forces of the GenericODE2 object: global force and, per node, the body-frame torque
         (rotation vector) or its projection on the Tait-Bryan angles (compiled kernels of
@@ -361,6 +396,14 @@ class VehicleModel:
         # the state of this evaluation: a sample at the same state reads the element's results instead of
         # evaluating again (an implicit step ends with an evaluation at its converged state)
         self._evaluated = (t, np.array(q, dtype=float), np.array(q_t, dtype=float))
+        if self._fused_drive is not None and self.energy is None and not distributions:
+            # rigid, smooth track and no load of the Python path: one compiled call (the same kernels as below)
+            t0 = _time.perf_counter()
+            done = self.element.fast.vehicle_forces(self._evaluated[1], self._evaluated[2], self.reference_positions,
+                                                    self.rotation_kinds, self._fused_drive, self._gf)
+            self.element_time += _time.perf_counter() - t0
+            if done:
+                return self._gf.copy()
         nv, nt = 6 * self.n_bodies, self._n_track
         q_all, qt_all = self._evaluated[1], self._evaluated[2]
         if self.track is not None:

@@ -1,0 +1,107 @@
+"""The vehicle's force function in one compiled call (rigid, smooth track) against its Python path.
+
+Both paths call the same kernels (body states, element, speed-holding drive, generalised forces) in the same order,
+so at a constant reference speed they must agree to the last bit; with a speed table the reference speed is
+interpolated by numba's ``np.interp`` instead of numpy's, the same formula (round-off at most).
+"""
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from vtsim.engine.model import SpeedTable
+
+
+@pytest.fixture(scope="module")
+def metro_model():
+    from vtsim.engine.assemble import assemble
+    from vtsim.params import load_scenario
+    from vtsim.simulation import build_contact_model, build_geometry, build_layout
+    from vtsim.vehicle.build import build_topology
+
+    sc = load_scenario("metro_curve_R400")
+    pair, table = build_geometry(sc)
+    topo = build_topology(sc.vehicle, name=Path(sc.vehicle_path).stem, half_spacing=pair.wheel_half_spacing)
+    layout = build_layout(sc)
+    cm = build_contact_model(sc, layout)
+    asm = assemble(topo, layout, table, cm, 16.67, start_s=10.0, nominal_half_spacing=pair.wheel_half_spacing)
+    return asm.model
+
+
+def _states(model, n, seed=3):
+    """Perturbed states about the static one: lateral shifts, yaw and roll, speeds (the loaded slots change)."""
+    q0, qt0 = (np.array(v) for v in model._object_state())
+    rng = np.random.default_rng(seed)
+    out = []
+    for _ in range(n):
+        q, qt = q0.copy(), qt0.copy()
+        for b in range(model.n_bodies):
+            q[6 * b + 1] += rng.uniform(-4e-3, 4e-3)        # lateral
+            q[6 * b + 2] += rng.uniform(-2e-4, 1e-4)        # vertical
+            qt[6 * b + 0] += rng.uniform(-0.5, 0.5)         # forward speed
+            qt[6 * b + 1] += rng.uniform(-0.05, 0.05)
+            if model.rotation_kinds[b] != 0:                # Tait-Bryan bodies: small roll and yaw
+                q[6 * b + 3] += rng.uniform(-2e-3, 2e-3)
+                q[6 * b + 5] += rng.uniform(-3e-3, 3e-3)
+        out.append((q, qt))
+    return out
+
+
+def _both(model, q, qt):
+    """Generalised forces by the one-call path and by the Python path from the same arc-length guess."""
+    model.generalized_forces(0.0, q, qt)               # sets the guess (the first call takes the Python path)
+    guess = model.element._s_guess.copy()
+    fused = model.generalized_forces(0.0, list(q), list(qt))
+    saved, model._fused_drive = model._fused_drive, None
+    model.element._s_guess = guess.copy()
+    try:
+        python = model.generalized_forces(0.0, list(q), list(qt))
+    finally:
+        model._fused_drive = saved
+    return fused, python
+
+
+def test_one_call_force_function_is_the_python_path_to_the_bit(metro_model):
+    model = metro_model
+    assert model._fused_drive is not None      # the metro car on rigid, smooth track takes the one-call path
+    for q, qt in _states(model, 12):
+        fused, python = _both(model, q, qt)
+        assert np.array_equal(fused, python)
+        assert np.abs(python).max() > 1e4      # loaded contacts (a state that tests something)
+
+
+def test_one_call_force_function_with_a_speed_table(metro_model):
+    model = metro_model
+    loads = model.loads
+    saved = (loads.speed_reference, model._fused_drive)
+    try:
+        # a speed that changes along the track: the drive force differs from that of a constant speed
+        loads.speed_reference = SpeedTable([0.0, 5.0, 20.0], [18.0, 15.0, 16.0])
+        model._fused_drive = model._one_call_drive()
+        assert model._fused_drive is not None
+        for q, qt in _states(model, 6, seed=5):
+            fused, python = _both(model, q, qt)
+            np.testing.assert_allclose(fused, python, rtol=1e-13, atol=1e-9)
+        # any other callable runs in Python, with the same result for the same speeds
+        table = loads.speed_reference
+        q, qt = _states(model, 1, seed=7)[0]
+        fused, _ = _both(model, q, qt)
+        guess = model.element._s_guess
+        loads.speed_reference = lambda t, s: float(np.interp(s, table.s, table.v))
+        model._fused_drive = model._one_call_drive()
+        assert model._fused_drive is None
+        model.generalized_forces(0.0, q, qt)
+        model.element._s_guess = guess
+        np.testing.assert_allclose(model.generalized_forces(0.0, q, qt), fused, rtol=1e-13, atol=1e-9)
+    finally:
+        loads.speed_reference, model._fused_drive = saved
+
+
+def test_speed_table_refuses_a_bad_table():
+    with pytest.raises(ValueError, match="positions increasing"):
+        SpeedTable([0.0, 0.0], [10.0, 11.0])
+    with pytest.raises(ValueError, match="as many"):
+        SpeedTable([0.0, 1.0], [10.0])
+    assert SpeedTable([3.0], [12.5])(0.0, 100.0) == 12.5
