@@ -14,16 +14,9 @@ import numpy as np
 
 
 def _pyplot():
-    import matplotlib
-    if matplotlib.get_backend().lower() not in ("agg", "pdf", "svg", "ps", "cairo") and not _has_display():
-        matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-    return plt
+    from vtsim.plot.backend import pyplot
 
-
-def _has_display():
-    import os
-    return bool(os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY") or os.name == "nt")
+    return pyplot()
 
 
 def _check(patches, index):

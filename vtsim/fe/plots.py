@@ -4,7 +4,6 @@ matplotlib is imported inside the functions (Agg backend when no display is avai
 """
 from __future__ import annotations
 
-import os
 from pathlib import Path
 
 import numpy as np
@@ -13,11 +12,9 @@ from vtsim.fe.fatigue import von_mises_strain, von_mises_stress
 
 
 def _plt():
-    import matplotlib
-    if not os.environ.get("DISPLAY") and matplotlib.get_backend().lower() not in ("agg", "pdf", "svg"):
-        matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-    return plt
+    from vtsim.plot.backend import pyplot
+
+    return pyplot()
 
 
 def _map(ax, xy, values, title, unit, depth_limit=None, x_window=None):

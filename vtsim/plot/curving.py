@@ -11,15 +11,11 @@ from pathlib import Path
 
 import numpy as np
 
+from vtsim.plot.backend import pyplot
+
 
 def _pyplot():
-    import matplotlib
-
-    if matplotlib.get_backend().lower() not in ("agg", "pdf", "svg", "ps", "cairo", "module://matplotlib_inline.backend_inline"):
-        matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    return plt
+    return pyplot(files_only=True)
 
 
 #: A plotted signal of more than twice this many points is reduced to the minimum and maximum of each of this many
@@ -77,7 +73,10 @@ def plot_results(results, out=None, fmt: str = "png") -> list:
 
     def save(fig, name):
         fig.suptitle(title, fontsize=10)
-        fig.tight_layout()
+        # margins in inches, fixed: matplotlib's tight layout draws the whole figure once more to measure its
+        # labels (a third of the plotting time of the main job); these figures' labels are of known size
+        w, h = fig.get_size_inches()
+        fig.subplots_adjust(left=0.85 / w, right=1.0 - 0.2 / w, bottom=0.55 / h, top=1.0 - 0.45 / h, hspace=0.12)
         path = out / f"{name}.{fmt}"
         fig.savefig(path, dpi=110)
         plt.close(fig)

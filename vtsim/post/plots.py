@@ -4,19 +4,13 @@ Each function returns the matplotlib Figure and saves it when ``path`` is given.
 """
 from __future__ import annotations
 
-import os
-
 import numpy as np
 
 
 def _plt():
-    import matplotlib
+    from vtsim.plot.backend import pyplot
 
-    if not os.environ.get("DISPLAY") and matplotlib.get_backend().lower() not in ("agg", "pdf", "svg"):
-        matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    return plt
+    return pyplot()
 
 
 def _finish(fig, path):

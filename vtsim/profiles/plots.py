@@ -1,19 +1,13 @@
 """Figures of profiles (matplotlib imported lazily, Agg backend when there is no display)."""
 from __future__ import annotations
 
-import os
-
 import numpy as np
 
 
 def _pyplot():
-    import matplotlib
+    from vtsim.plot.backend import pyplot
 
-    if not os.environ.get("DISPLAY") and matplotlib.get_backend().lower() not in ("agg", "pdf", "svg"):
-        matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    return plt
+    return pyplot()
 
 
 def plot_profile(profile, ax=None, n: int = 2000, **kwargs):
