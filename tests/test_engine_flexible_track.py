@@ -300,3 +300,40 @@ def test_coupling_jacobian_matches_finite_differences_within_a_step(tmp_path, mo
         a, b = jac[rows, cols], fd[rows, cols]
         err = np.linalg.norm(a - b) / np.linalg.norm(b)
         assert err < 0.02, (what, err)
+
+
+@pytest.mark.parametrize("track_name", ["slab_floating", "ballast_uic54"])
+def test_one_call_force_function_on_flexible_track_is_the_python_path_to_the_bit(tmp_path, monkeypatch, track_name):
+    """Every evaluation of a short run on flexible track by both paths of the force function, from the same
+    arc-length guess and track state: the one compiled call (vtsim.engine.track_coupling
+    .vehicle_forces_on_track_kernel) calls the Python path's kernels in its order, so the generalised forces and the
+    track coordinates' equations must be equal to the last bit."""
+    from vtsim.engine.model import VehicleModel
+    from vtsim.engine.track_coupling import TrackCoupling
+
+    original, one_call = VehicleModel.generalized_forces, TrackCoupling.vehicle_forces
+    seen = {"compared": 0, "one_call": 0, "worst": 0.0}
+
+    def counted(self, *args):
+        done = one_call(self, *args)
+        seen["one_call"] += bool(done)
+        return done
+
+    def both(self, t, q, q_t, distributions=False):
+        guess = None if self.element._s_guess is None else self.element._s_guess.copy()
+        fused, self._fused_drive = self._fused_drive, None
+        python = original(self, t, q, q_t, distributions)
+        self._fused_drive = fused
+        if guess is not None:
+            self.element._s_guess = guess
+            seen["worst"] = max(seen["worst"], float(np.max(np.abs(original(self, t, q, q_t, distributions)
+                                                                   - python))))
+            seen["compared"] += 1
+        return python
+
+    monkeypatch.setattr(TrackCoupling, "vehicle_forces", counted)
+    monkeypatch.setattr(VehicleModel, "generalized_forces", both)
+    res = simulate(_scenario(tmp_path, track_name), duration=0.02)
+    assert res.status == "completed"
+    assert seen["compared"] > 20 and seen["one_call"] == seen["compared"]
+    assert seen["worst"] == 0.0

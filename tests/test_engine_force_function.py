@@ -63,13 +63,23 @@ def _both(model, q, qt):
     return fused, python
 
 
-def test_one_call_force_function_is_the_python_path_to_the_bit(metro_model):
+def test_one_call_force_function_is_the_python_path_to_the_bit(metro_model, monkeypatch):
     model = metro_model
     assert model._fused_drive is not None      # the metro car on rigid, smooth track takes the one-call path
+    fast, taken = model.element.fast, []
+    one_call = fast.vehicle_forces
+
+    def counted(*args):
+        done = one_call(*args)
+        taken.append(done)
+        return done
+
+    monkeypatch.setattr(fast, "vehicle_forces", counted)
     for q, qt in _states(model, 12):
         fused, python = _both(model, q, qt)
         assert np.array_equal(fused, python)
         assert np.abs(python).max() > 1e4      # loaded contacts (a state that tests something)
+    assert len(taken) == 24 and all(taken[1::2])   # each state's second call is the one compared
 
 
 def test_one_call_force_function_with_a_speed_table(metro_model):

@@ -147,8 +147,11 @@ class SpeedTable:
         if self.s.shape != self.v.shape or self.s.size == 0 or np.any(np.diff(self.s) <= 0):
             raise ValueError(f"speed table: {self.s.size} positions and {self.v.size} speeds; expected as many, "
                              "at least one, positions increasing")
+        self._constant = float(self.v[0]) if self.v.size == 1 else None
 
     def __call__(self, t, s):
+        if self._constant is not None:
+            return self._constant       # numpy's interp costs some 15 us a call
         return float(np.interp(s, self.s, self.v))
 
 
@@ -310,11 +313,12 @@ class VehicleModel:
         #: Exudyn's ODE2 indices of the vehicle object's coordinates, in its order
         self._object_index = np.concatenate([self._coordinate_index, self._track_index, self._rotor_index])
         self.energy = None
-        #: the drive of the one-call force function (:func:`fast_element.vehicle_forces_kernel`), or None where a
-        #: load of the Python path is there (flexible track, track irregularity, nonlinear suspension, torques,
-        #: traction, motor rotors, a speed reference that is not a SpeedTable)
+        #: the drive of the one-call force function (:func:`fast_element.vehicle_forces_kernel`, on flexible track
+        #: :func:`vtsim.engine.track_coupling.vehicle_forces_on_track_kernel`), or None where a load of the Python
+        #: path is there (track irregularity, nonlinear suspension, torques, traction, motor rotors, a speed
+        #: reference that is not a SpeedTable)
         self._fused_drive = self._one_call_drive()
-        self._gf = np.zeros(6 * self.n_bodies)
+        self._gf = np.zeros(6 * self.n_bodies + self._n_track)
         self.evaluations = 0
         self.jacobians = 0
         self._evaluated = None
@@ -379,8 +383,9 @@ class VehicleModel:
         """``(drive bodies, gain x mass, table s, table v)`` for :func:`fast_element.vehicle_forces_kernel`, or
         None where the force function needs its Python path."""
         loads, el = self.loads, self.element
-        if (self.track is not None or self.nonlinear is not None or el.irregularity is not None
-                or el.rail_motion is not None or loads.torques or loads.traction is not None):
+        if (self.nonlinear is not None or el.irregularity is not None or self.rotors is not None
+                or (el.rail_motion is not None and el.rail_motion is not self.track) or loads.torques
+                or loads.traction is not None):
             return None
         ref = loads.speed_reference
         if ref is None or not len(self._drive_index):
@@ -397,10 +402,16 @@ class VehicleModel:
         # evaluating again (an implicit step ends with an evaluation at its converged state)
         self._evaluated = (t, np.array(q, dtype=float), np.array(q_t, dtype=float))
         if self._fused_drive is not None and self.energy is None and not distributions:
-            # rigid, smooth track and no load of the Python path: one compiled call (the same kernels as below)
+            # smooth track and no load of the Python path: one compiled call (the same kernels as below)
             t0 = _time.perf_counter()
-            done = self.element.fast.vehicle_forces(self._evaluated[1], self._evaluated[2], self.reference_positions,
-                                                    self.rotation_kinds, self._fused_drive, self._gf)
+            if self.track is None:
+                done = self.element.fast.vehicle_forces(self._evaluated[1], self._evaluated[2],
+                                                        self.reference_positions, self.rotation_kinds,
+                                                        self._fused_drive, self._gf)
+            else:
+                done = self.track.vehicle_forces(t, self._evaluated[1], self._evaluated[2], self.element.fast,
+                                                 self.reference_positions, self.rotation_kinds, self._fused_drive,
+                                                 self._gf)
             self.element_time += _time.perf_counter() - t0
             if done:
                 return self._gf.copy()

@@ -40,8 +40,10 @@ import numpy as np
 
 from vtsim._jit import kernel
 from vtsim.engine.fast_element import (IRR_DY, IRR_DZ, IRR_ROLL, IRR_SLOPE_Y, IRR_SLOPE_Z, IRR_VY, IRR_VZ,
-                                       N_IRR, SC_SPIN_MOMENT, V_CP_POSITION, V_FORCE_GLOBAL, V_NORMAL_GLOBAL,
-                                       V_POSITION_GLOBAL, WH_DY, WH_DZ)
+                                       N_IRR, OK, SC_SPIN_MOMENT, V_CP_POSITION, V_FORCE_GLOBAL, V_NORMAL_GLOBAL,
+                                       V_POSITION_GLOBAL, WH_DY, WH_DZ, drive_kernel, element_kernel,
+                                       generalized_forces_kernel, output_layout, project_kernel, state_kernel,
+                                       track_reference_kernel)
 from vtsim.engine.track_integrator import TrackIntegrator
 from vtsim.track.rail_kernels import compliance_kernel, condensed_rail_kernel
 
@@ -199,10 +201,7 @@ class TrackCoupling:
         ``s`` (m), into ``irr``, in one compiled call; kept for the loads, the Jacobian and the channels."""
         s_ = self.structure
         x = np.asarray(s, dtype=float) - s_.start
-        if x.min() < 0.0 or x.max() > s_.length:
-            w = int(np.argmax((x < 0) | (x > s_.length)))
-            raise TrackWindowError(f"wheel {w} at s = {s[w]:.2f} m is outside the flexible track window "
-                                   f"[{s_.start:.2f}, {s_.start + s_.length:.2f}] m")
+        self._check_window(s, x)
         h = self._t - self.integrator.time
         step = self._step_inputs
         if step is None or step[0] != h:
@@ -216,6 +215,56 @@ class TrackCoupling:
         self._S_inv = S_inv if c > 0.0 else None
         self._h = h
         self._interp = x + s_.start
+
+    def _check_window(self, s, x):
+        """Raise :class:`TrackWindowError` when a wheel at track position ``s`` (window position ``x``, m) is
+        outside the window."""
+        s_ = self.structure
+        if x.min() < 0.0 or x.max() > s_.length:
+            w = int(np.argmax((x < 0) | (x > s_.length)))
+            raise TrackWindowError(f"wheel {w} at s = {s[w]:.2f} m is outside the flexible track window "
+                                   f"[{s_.start:.2f}, {s_.start + s_.length:.2f}] m")
+
+    def vehicle_forces(self, t, q, q_t, fast, reference_positions, rot_kind, drive, gf):
+        """The vehicle object's generalised forces and the track coordinates' equations (6 B + 3 W,) into ``gf``
+        from its coordinates ``q``, ``q_t`` at time ``t`` (s), in one compiled call
+        (:func:`vehicle_forces_on_track_kernel`); ``fast`` the element's :class:`FastElement`, ``drive`` as for
+        :func:`vtsim.engine.fast_element.vehicle_forces_kernel`. The first evaluation of a step prepares the step
+        first, as :meth:`add_offsets` does. Returns False (and has done nothing the Python path does not redo)
+        without an earlier evaluation's arc-length guess or where a wheel left the window's coupled part (the
+        Python path then raises its error)."""
+        el = fast.element
+        guess = el._s_guess
+        if guess is None or len(guess) != fast.n_wheels:
+            return False
+        nb = reference_positions.shape[0]
+        nv = 6 * nb
+        self.set_state(t, q[nv:])
+        h = self._t - self.integrator.time
+        step = self._step_inputs
+        s_ = self.structure
+        if step is None or step[0] != h:
+            position, rotation, _, _ = state_kernel(q[:nv], q_t[:nv], reference_positions, rot_kind)
+            _, s, _, _ = project_kernel(position, rotation, guess, fast.w_body, fast.w_f, fast.trk, fast.trk_p)
+            x = s - s_.start
+            self._check_window(s, x)
+            step = self._step_inputs = self._prepare_step(h, x)
+        _, q0c, v0c, S_inv, dS, c = step
+        out = vehicle_forces_on_track_kernel(
+            q, q_t, reference_positions, rot_kind, guess, fast.w_body, fast.w_f, fast.trk, fast.trk_p, fast.cf,
+            fast.ci, *fast.work, *drive, float(s_.start), float(s_.length), self.rail, float(s_.node_spacing),
+            int(s_.n_nodes), float(s_.head_height), self.nominal_height, self.X, q0c, v0c, S_inv, dS, float(c),
+            self._local, _MOTION_ROWS, self._dofs, self._N, self._dN, self._x0, self._g, self.side, self._g_elem,
+            gf)
+        if out[0] < 0:
+            return False
+        last = fast._last(out, nb)
+        el._s_guess = last["s"]
+        el.last = last
+        self._S_inv = S_inv if c > 0.0 else None
+        self._h = h
+        self._interp = np.array(last["s"])
+        return True
 
     def _prepare_step(self, h, x):
         """What the evaluations of a step of size ``h`` share: the predicted rail motion on the coupled DOFs, the
@@ -521,6 +570,55 @@ def _rail_loads_kernel(out, o_wh, o_rot, o_vec, o_st, side, nominal_height, head
         g[3 * w] = fy_sum
         g[3 * w + 1] = fz_sum
         g[3 * w + 2] = mx
+
+
+@kernel
+def vehicle_forces_on_track_kernel(q, q_t, reference_positions, rot_kind, s_guess, w_body, w_f, trk, trk_p, cf, ci,
+                                   work, bits_tmp, k_tmp, ws_buf, drive_bodies, drive_gain_mass, speed_s, speed_v,
+                                   start, length, rail, le, n_nodes, head_height, nominal_height, X, q0c, v0c, S_inv,
+                                   dS, c, local, rows, dofs, N, dN, x0, g, side, g_elem, gf):
+    """The whole force function of a vehicle on a flexible track window in one compiled call: the body states, the
+    wheels' track positions, the rail's motion at the wheels within the step
+    (:func:`vtsim.track.rail_kernels.condensed_rail_kernel`, into the element's rail offsets), the element, the
+    speed-holding drive, the generalised forces (``gf[:6 B]``) and the track coordinates' equations
+    ``g_elem - g`` (``gf[6 B:]``, :meth:`TrackCoupling.rail_loads`).
+
+    The kernels and their order are those of the Python path (:meth:`VehicleModel.generalized_forces` with
+    :meth:`TrackCoupling.add_offsets` and :meth:`TrackCoupling.rail_loads`). ``start``, ``length`` (m): the window;
+    ``rail`` ... ``g`` as for :func:`vtsim.track.rail_kernels.condensed_rail_kernel` with the step's inputs
+    ``q0c`` ... ``c`` (:meth:`TrackCoupling._prepare_step`); the drive's arguments as for
+    :func:`vtsim.engine.fast_element.vehicle_forces_kernel`. Returns the element's flat output, or ``[-1, w]``
+    when wheel ``w`` is outside the window or its coupled part (nothing written to ``gf``).
+    """
+    nb = reference_positions.shape[0]
+    nv = 6 * nb
+    position, rotation, velocity, omega = state_kernel(q[:nv], q_t[:nv], reference_positions, rot_kind)
+    _, s, _, _ = project_kernel(position, rotation, s_guess, w_body, w_f, trk, trk_p)
+    nw = s.shape[0]
+    x = np.empty(nw)
+    for w in range(nw):
+        x[w] = s[w] - start
+        if x[w] < 0.0 or x[w] > length:
+            return np.array([-1.0, float(w)])
+    irr = np.zeros((N_IRR, nw))
+    bad = condensed_rail_kernel(x, rail, le, n_nodes, head_height, nominal_height, X, q0c, v0c, S_inv, dS, c, local,
+                                rows, irr, dofs, N, dN, x0, g)
+    if bad >= 0:
+        return np.array([-1.0, float(bad)])
+    out = element_kernel(position, rotation, velocity, omega, s_guess, irr, True, cf, ci, work, bits_tmp, k_tmp,
+                         ws_buf)
+    if out[0] != OK:
+        return out
+    o_fm, o_wh, o_rot, o_sc, o_vec, o_st, end = output_layout(nb, nw, 0)   # the offsets before ``end``
+    fm = out[o_fm:o_wh].reshape((2, nb, 3))
+    if drive_bodies.shape[0] > 0:
+        s_ref, tangent = track_reference_kernel(out, o_wh, o_rot, nw)
+        drive_kernel(fm[0], velocity, drive_bodies, tangent, drive_gain_mass, np.interp(s_ref, speed_s, speed_v))
+    gf[:nv] = generalized_forces_kernel(fm[0], fm[1], rotation, q[:nv], rot_kind)
+    _rail_loads_kernel(out, o_wh, o_rot, o_vec, o_st, side, nominal_height, head_height, X[2::3], g_elem)
+    for i in range(3 * nw):
+        gf[nv + i] = g_elem[i] - g[i]
+    return out
 
 
 @kernel
