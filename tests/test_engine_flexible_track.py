@@ -321,9 +321,9 @@ def test_one_call_force_function_on_flexible_track_is_the_python_path_to_the_bit
 
     def both(self, t, q, q_t, distributions=False):
         guess = None if self.element._s_guess is None else self.element._s_guess.copy()
-        fused, self._fused_drive = self._fused_drive, None
+        fused, self._one_call = self._one_call, None
         python = original(self, t, q, q_t, distributions)
-        self._fused_drive = fused
+        self._one_call = fused
         if guess is not None:
             self.element._s_guess = guess
             seen["worst"] = max(seen["worst"], float(np.max(np.abs(original(self, t, q, q_t, distributions)

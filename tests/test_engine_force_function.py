@@ -11,6 +11,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from vtsim.engine import force_function
 from vtsim.engine.model import SpeedTable
 
 
@@ -54,27 +55,27 @@ def _both(model, q, qt):
     model.generalized_forces(0.0, q, qt)               # sets the guess (the first call takes the Python path)
     guess = model.element._s_guess.copy()
     fused = model.generalized_forces(0.0, list(q), list(qt))
-    saved, model._fused_drive = model._fused_drive, None
+    saved, model._one_call = model._one_call, None
     model.element._s_guess = guess.copy()
     try:
         python = model.generalized_forces(0.0, list(q), list(qt))
     finally:
-        model._fused_drive = saved
+        model._one_call = saved
     return fused, python
 
 
 def test_one_call_force_function_is_the_python_path_to_the_bit(metro_model, monkeypatch):
     model = metro_model
-    assert model._fused_drive is not None      # the metro car on rigid, smooth track takes the one-call path
-    fast, taken = model.element.fast, []
-    one_call = fast.vehicle_forces
+    assert model._one_call is not None      # the metro car on rigid, smooth track takes the one-call path
+    taken = []
+    one_call = force_function.vehicle_forces
 
     def counted(*args):
         done = one_call(*args)
         taken.append(done)
         return done
 
-    monkeypatch.setattr(fast, "vehicle_forces", counted)
+    monkeypatch.setattr(force_function, "vehicle_forces", counted)
     for q, qt in _states(model, 12):
         fused, python = _both(model, q, qt)
         assert np.array_equal(fused, python)
@@ -85,12 +86,12 @@ def test_one_call_force_function_is_the_python_path_to_the_bit(metro_model, monk
 def test_one_call_force_function_with_a_speed_table(metro_model):
     model = metro_model
     loads = model.loads
-    saved = (loads.speed_reference, model._fused_drive)
+    saved = (loads.speed_reference, model._one_call)
     try:
         # a speed that changes along the track: the drive force differs from that of a constant speed
         loads.speed_reference = SpeedTable([0.0, 5.0, 20.0], [18.0, 15.0, 16.0])
-        model._fused_drive = model._one_call_drive()
-        assert model._fused_drive is not None
+        model._one_call = force_function.one_call_inputs(model)
+        assert model._one_call is not None
         for q, qt in _states(model, 6, seed=5):
             fused, python = _both(model, q, qt)
             np.testing.assert_allclose(fused, python, rtol=1e-13, atol=1e-9)
@@ -100,13 +101,13 @@ def test_one_call_force_function_with_a_speed_table(metro_model):
         fused, _ = _both(model, q, qt)
         guess = model.element._s_guess
         loads.speed_reference = lambda t, s: float(np.interp(s, table.s, table.v))
-        model._fused_drive = model._one_call_drive()
-        assert model._fused_drive is None
+        model._one_call = force_function.one_call_inputs(model)
+        assert model._one_call is None
         model.generalized_forces(0.0, q, qt)
         model.element._s_guess = guess
         np.testing.assert_allclose(model.generalized_forces(0.0, q, qt), fused, rtol=1e-13, atol=1e-9)
     finally:
-        loads.speed_reference, model._fused_drive = saved
+        loads.speed_reference, model._one_call = saved
 
 
 def test_speed_table_refuses_a_bad_table():
@@ -115,3 +116,41 @@ def test_speed_table_refuses_a_bad_table():
     with pytest.raises(ValueError, match="as many"):
         SpeedTable([0.0, 1.0], [10.0])
     assert SpeedTable([3.0], [12.5])(0.0, 100.0) == 12.5
+
+
+def test_one_call_force_function_with_irregularity_and_nonlinear_parts(monkeypatch):
+    """The tram of tram_curve_R50 (track irregularity, bump stops and nonlinear dampers): every evaluation of a
+    short run by both paths from the same arc-length guess, equal to the last bit."""
+    from vtsim.engine.model import VehicleModel
+    from vtsim.params import load_scenario
+    from vtsim.simulation import simulate
+
+    original, one_call = VehicleModel.generalized_forces, force_function.vehicle_forces
+    seen = {"compared": 0, "one_call": 0, "worst": 0.0, "irregularity": False, "nonlinear": False}
+
+    def counted(model, *args):
+        done = one_call(model, *args)
+        seen["one_call"] += bool(done)
+        return done
+
+    def both(self, t, q, q_t, distributions=False):
+        seen["irregularity"] = self.element.irregularity is not None
+        seen["nonlinear"] = self.nonlinear is not None and self.nonlinear.count > 0
+        guess = None if self.element._s_guess is None else self.element._s_guess.copy()
+        inputs, self._one_call = self._one_call, None
+        python = original(self, t, q, q_t, distributions)
+        self._one_call = inputs
+        if guess is not None:
+            self.element._s_guess = guess
+            seen["worst"] = max(seen["worst"], float(np.max(np.abs(original(self, t, q, q_t, distributions)
+                                                                   - python))))
+            seen["compared"] += 1
+        return python
+
+    monkeypatch.setattr(force_function, "vehicle_forces", counted)
+    monkeypatch.setattr(VehicleModel, "generalized_forces", both)
+    res = simulate(load_scenario("tram_curve_R50"), duration=0.01)
+    assert res.status == "completed"
+    assert seen["irregularity"] and seen["nonlinear"]
+    assert seen["compared"] > 20 and seen["one_call"] == seen["compared"]
+    assert seen["worst"] == 0.0

@@ -71,7 +71,9 @@ def test_ctrl_c_in_the_post_step_is_an_interruption():
     assert 5 < len(out.time) < 20
 
 
-def test_ctrl_c_in_the_force_function_is_an_interruption():
+def test_ctrl_c_in_the_force_function_is_an_interruption(monkeypatch):
+    from vtsim.engine import force_function
+
     layout = Layout(LAYOUT, extrapolate=True)
     solver = SolverSettings(step=5e-4, output_step=1e-3)
     asm = assemble(single_wheelset(), layout, conical_wheel_table(R0, 0.05, B0), linear_creep(), 5.0,
@@ -88,7 +90,7 @@ def test_ctrl_c_in_the_force_function_is_an_interruption():
 
     # the element's Python path and the one-call force function (rigid, smooth track) both count
     asm.element.evaluate = interrupted_after_100_calls(asm.element.evaluate)
-    asm.element.fast.vehicle_forces = interrupted_after_100_calls(asm.element.fast.vehicle_forces)
+    monkeypatch.setattr(force_function, "vehicle_forces", interrupted_after_100_calls(force_function.vehicle_forces))
     status, message = asm.model.run(0.1, solver)
     assert status == "interrupted" and "Ctrl-C" in message
     assert 0 < asm.recorder.n < 50

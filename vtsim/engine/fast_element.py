@@ -848,36 +848,6 @@ def drive_kernel(force, velocity, bodies, tangent, gain_mass, v_ref):
 
 
 @kernel
-def vehicle_forces_kernel(q, q_t, reference_positions, rot_kind, s_guess, cf, ci, work, bits_tmp, k_tmp, ws_buf,
-                          drive_bodies, drive_gain_mass, speed_s, speed_v, gf):
-    """The whole force function of a vehicle on rigid, smooth track in one compiled call: the body states
-    (:func:`state_kernel`), the element (:func:`element_kernel`), the speed-holding drive (:func:`drive_kernel`,
-    its reference speed interpolated in the table ``speed_s`` (m), ``speed_v`` (m/s) at the wheels' mean track
-    position, constant beyond the table's ends; no drive without ``drive_bodies``) and Exudyn's generalised forces
-    (:func:`generalized_forces_kernel`) into ``gf`` (6 B,).
-
-    The same kernels as the force function's Python path, called in the same order, so the forces are the same to
-    the last bit; what is saved is the Python between them (about a fifth of an evaluation of the metro car).
-    Returns the element's flat output (its ``fm`` block includes the drive force, as on the Python path); ``gf``
-    is written only when its status is 0.
-    """
-    position, rotation, velocity, omega = state_kernel(q, q_t, reference_positions, rot_kind)
-    out = element_kernel(position, rotation, velocity, omega, s_guess, np.zeros((N_IRR, s_guess.shape[0])), False,
-                         cf, ci, work, bits_tmp, k_tmp, ws_buf)
-    if out[0] != OK:
-        return out
-    nb = position.shape[0]
-    nw = s_guess.shape[0]
-    o_fm, o_wh, o_rot, o_sc, o_vec, o_st, end = output_layout(nb, nw, _iv(ci, _I_CODE)[2])
-    fm = out[o_fm:o_wh].reshape((2, nb, 3))
-    if drive_bodies.shape[0] > 0:
-        s_ref, tangent = track_reference_kernel(out, o_wh, o_rot, nw)
-        drive_kernel(fm[0], velocity, drive_bodies, tangent, drive_gain_mass, np.interp(s_ref, speed_s, speed_v))
-    gf[:] = generalized_forces_kernel(fm[0], fm[1], rotation, q, rot_kind)
-    return out
-
-
-@kernel
 def increment_map(kind, x, y, z, J):
     """The body-frame rotation increment of a Newton increment ``d`` of a body's rotation coordinates, ``J d``, into
     ``J`` (3, 3): ``G`` of Tait-Bryan angles (:func:`_xyz_local_g`), whose increments Exudyn adds to the angles; the
@@ -1235,23 +1205,6 @@ class FastElement:
         if distributions:
             last.solve_patches(distributions=True)
         return fm[0], fm[1], last
-
-    def vehicle_forces(self, q, q_t, reference_positions, rot_kind, drive, gf):
-        """Exudyn's generalised forces of the vehicle on rigid, smooth track from its coordinates ``q``, ``q_t``
-        (6 B,) into ``gf``, in one compiled call (:func:`vehicle_forces_kernel`); ``drive`` is ``(bodies,
-        gain x mass, table s, table v)`` of the speed holding. Sets the element's ``last`` and arc-length guess as
-        :meth:`evaluate` does. Needs the guess of an earlier evaluation (returns False without one, and does
-        nothing)."""
-        el = self.element
-        guess = el._s_guess
-        if guess is None or len(guess) != self.n_wheels:
-            return False
-        out = vehicle_forces_kernel(q, q_t, reference_positions, rot_kind, guess, self.cf, self.ci, *self.work,
-                                    *drive, gf)
-        last = self._last(out, reference_positions.shape[0])
-        el._s_guess = last["s"]
-        el.last = last
-        return True
 
     def evaluate_perturbed(self, position, rotation, velocity, omega, deltas):
         """The :class:`FastLast` of one evaluation for each rail-offset perturbation in ``deltas`` (each

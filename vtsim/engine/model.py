@@ -31,7 +31,7 @@ from exudyn.utilities import RigidBodyInertia
 import exudyn.itemInterface as eii
 
 from vtsim.engine.recorder import all_finite
-from vtsim.engine import fast_element
+from vtsim.engine import fast_element, force_function
 from vtsim.engine.wheel_rail import WheelRailElement
 from vtsim.params.schemas_scenario import DEFAULT_NEWTON_TOLERANCE, DEFAULT_SPECTRAL_RADIUS
 from vtsim.vehicle.statics import GRAVITY
@@ -313,11 +313,9 @@ class VehicleModel:
         #: Exudyn's ODE2 indices of the vehicle object's coordinates, in its order
         self._object_index = np.concatenate([self._coordinate_index, self._track_index, self._rotor_index])
         self.energy = None
-        #: the drive of the one-call force function (:func:`fast_element.vehicle_forces_kernel`, on flexible track
-        #: :func:`vtsim.engine.track_coupling.vehicle_forces_on_track_kernel`), or None where a load of the Python
-        #: path is there (track irregularity, nonlinear suspension, torques, traction, motor rotors, a speed
-        #: reference that is not a SpeedTable)
-        self._fused_drive = self._one_call_drive()
+        #: the inputs of the force function in one compiled call (vtsim.engine.force_function), or None where a load
+        #: of the run needs the Python path
+        self._one_call = force_function.one_call_inputs(self)
         self._gf = np.zeros(6 * self.n_bodies + self._n_track)
         self.evaluations = 0
         self.jacobians = 0
@@ -379,21 +377,6 @@ class VehicleModel:
         return fast_element.state_kernel(np.ascontiguousarray(q, dtype=float), np.ascontiguousarray(q_t, dtype=float),
                                          self.reference_positions, self.rotation_kinds)
 
-    def _one_call_drive(self):
-        """``(drive bodies, gain x mass, table s, table v)`` for :func:`fast_element.vehicle_forces_kernel`, or
-        None where the force function needs its Python path."""
-        loads, el = self.loads, self.element
-        if (self.nonlinear is not None or el.irregularity is not None or self.rotors is not None
-                or (el.rail_motion is not None and el.rail_motion is not self.track) or loads.torques
-                or loads.traction is not None):
-            return None
-        ref = loads.speed_reference
-        if ref is None or not len(self._drive_index):
-            return (np.zeros(0, dtype=np.int64), 0.0, np.zeros(1), np.zeros(1))
-        if not isinstance(ref, SpeedTable):
-            return None
-        return (self._drive_index.astype(np.int64), float(loads.drive_gain * loads.total_mass), ref.s, ref.v)
-
     def generalized_forces(self, t, q, q_t, distributions=False):
         """Generalised forces of the GenericODE2 object: global force and, per node, the body-frame torque
         (rotation vector) or its projection on the Tait-Bryan angles (compiled kernels of
@@ -401,16 +384,14 @@ class VehicleModel:
         # the state of this evaluation: a sample at the same state reads the element's results instead of
         # evaluating again (an implicit step ends with an evaluation at its converged state)
         self._evaluated = (t, np.array(q, dtype=float), np.array(q_t, dtype=float))
-        if self._fused_drive is not None and self.energy is None and not distributions:
-            # smooth track and no load of the Python path: one compiled call (the same kernels as below)
+        if self._one_call is not None and self.energy is None and not distributions:
+            # every load has a compiled form: one compiled call (the same kernels as below, vtsim.engine.force_function)
             t0 = _time.perf_counter()
             if self.track is None:
-                done = self.element.fast.vehicle_forces(self._evaluated[1], self._evaluated[2],
-                                                        self.reference_positions, self.rotation_kinds,
-                                                        self._fused_drive, self._gf)
+                done = force_function.vehicle_forces(self, self._evaluated[1], self._evaluated[2], self._gf)
             else:
                 done = self.track.vehicle_forces(t, self._evaluated[1], self._evaluated[2], self.element.fast,
-                                                 self.reference_positions, self.rotation_kinds, self._fused_drive,
+                                                 self.reference_positions, self.rotation_kinds, self._one_call[:4],
                                                  self._gf)
             self.element_time += _time.perf_counter() - t0
             if done:
