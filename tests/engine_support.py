@@ -112,10 +112,10 @@ def conical_wheel_table(r0: float, conicity: float, half_spacing: float, rail_ra
                               roll_weight="linear")
 
 
-def metro_car_at_rest_state(start_s: float = 10.0):
+def metro_car_assembly(start_s: float = 10.0):
     """The metro car of ``metro_curve_R400`` assembled in static equilibrium at ``start_s`` on the tangent.
 
-    Returns ``(element, (position, rotation, velocity, omega), layout, contact_model)``.
+    Returns ``(assembly, layout, contact_model)`` (:func:`vtsim.engine.assemble.assemble`'s result).
     """
     from pathlib import Path
 
@@ -130,9 +130,53 @@ def metro_car_at_rest_state(start_s: float = 10.0):
     layout = build_layout(sc)
     cm = build_contact_model(sc, layout)
     asm = assemble(topo, layout, table, cm, 16.67, start_s=start_s, nominal_half_spacing=pair.wheel_half_spacing)
+    return asm, layout, cm
+
+
+def metro_car_at_rest_state(start_s: float = 10.0):
+    """The metro car of ``metro_curve_R400`` assembled in static equilibrium at ``start_s`` on the tangent.
+
+    Returns ``(element, (position, rotation, velocity, omega), layout, contact_model)``.
+    """
+    asm, layout, cm = metro_car_assembly(start_s)
     q, qt = asm.model.current_state()
     state = tuple(np.array(v) for v in asm.model.state_from_coordinates(q, qt))
     return asm.element, state, layout, cm
+
+
+def compare_force_function_paths(monkeypatch, owner, name):
+    """Make every evaluation of the vehicle's force function run by its Python path and by its one-call path
+    (``owner.name``, patched to count the calls it served), from the same arc-length guess; the run goes on with the
+    Python path's forces. Returns a dict that the run fills: ``compared``, ``one_call`` (calls the one-call path
+    served), ``worst`` (largest absolute difference, N or N m), ``irregularity`` and ``nonlinear`` (whether the
+    model had them)."""
+    from vtsim.engine.model import VehicleModel
+
+    original, one_call = VehicleModel.generalized_forces, getattr(owner, name)
+    seen = {"compared": 0, "one_call": 0, "worst": 0.0, "irregularity": False, "nonlinear": False}
+
+    def counted(*args):
+        done = one_call(*args)
+        seen["one_call"] += bool(done)
+        return done
+
+    def both(self, t, q, q_t, distributions=False):
+        seen["irregularity"] = self.element.irregularity is not None
+        seen["nonlinear"] = self.nonlinear is not None and self.nonlinear.count > 0
+        guess = None if self.element._s_guess is None else self.element._s_guess.copy()
+        inputs, self._one_call = self._one_call, None
+        python = original(self, t, q, q_t, distributions)
+        self._one_call = inputs
+        if guess is not None:
+            self.element._s_guess = guess
+            fused = original(self, t, q, q_t, distributions)
+            seen["worst"] = max(seen["worst"], float(np.max(np.abs(fused - python))))
+            seen["compared"] += 1
+        return python
+
+    monkeypatch.setattr(owner, name, counted)
+    monkeypatch.setattr(VehicleModel, "generalized_forces", both)
+    return seen
 
 
 #: The driven wheelset of the traction tests: a quarter of the metro car of Yang et al. (2022), Table 1 (10 526 kg,

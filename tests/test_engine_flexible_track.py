@@ -16,7 +16,7 @@ from vtsim.params import load_scenario
 from vtsim.simulation import simulate
 from vtsim.vehicle.build import build_topology
 
-from engine_support import coordinate_step
+from engine_support import compare_force_function_paths, coordinate_step
 
 TANGENT = ('[layout]\nsections = [{ kind = "tangent", length = "200 m" }]\n')
 
@@ -308,31 +308,9 @@ def test_one_call_force_function_on_flexible_track_is_the_python_path_to_the_bit
     arc-length guess and track state: the one compiled call (vtsim.engine.track_coupling
     .vehicle_forces_on_track_kernel) calls the Python path's kernels in its order, so the generalised forces and the
     track coordinates' equations must be equal to the last bit."""
-    from vtsim.engine.model import VehicleModel
     from vtsim.engine.track_coupling import TrackCoupling
 
-    original, one_call = VehicleModel.generalized_forces, TrackCoupling.vehicle_forces
-    seen = {"compared": 0, "one_call": 0, "worst": 0.0}
-
-    def counted(self, *args):
-        done = one_call(self, *args)
-        seen["one_call"] += bool(done)
-        return done
-
-    def both(self, t, q, q_t, distributions=False):
-        guess = None if self.element._s_guess is None else self.element._s_guess.copy()
-        fused, self._one_call = self._one_call, None
-        python = original(self, t, q, q_t, distributions)
-        self._one_call = fused
-        if guess is not None:
-            self.element._s_guess = guess
-            seen["worst"] = max(seen["worst"], float(np.max(np.abs(original(self, t, q, q_t, distributions)
-                                                                   - python))))
-            seen["compared"] += 1
-        return python
-
-    monkeypatch.setattr(TrackCoupling, "vehicle_forces", counted)
-    monkeypatch.setattr(VehicleModel, "generalized_forces", both)
+    seen = compare_force_function_paths(monkeypatch, TrackCoupling, "vehicle_forces")
     res = simulate(_scenario(tmp_path, track_name), duration=0.02)
     assert res.status == "completed"
     assert seen["compared"] > 20 and seen["one_call"] == seen["compared"]

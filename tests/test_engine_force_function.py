@@ -1,12 +1,11 @@
-"""The vehicle's force function in one compiled call (rigid, smooth track) against its Python path.
+"""The vehicle's force function in one compiled call (vtsim.engine.force_function) against its Python path.
 
-Both paths call the same kernels (body states, element, speed-holding drive, generalised forces) in the same order,
-so at a constant reference speed they must agree to the last bit; with a speed table the reference speed is
-interpolated by numba's ``np.interp`` instead of numpy's, the same formula (round-off at most).
+Both paths call the same kernels (body states, rail offsets of the irregularity, element, nonlinear suspension parts,
+speed-holding drive, generalised forces) in the same order, so at a constant reference speed they must agree to the
+last bit; with a speed table the reference speed is interpolated by numba's ``np.interp`` instead of numpy's, the
+same formula (round-off at most).
 """
 from __future__ import annotations
-
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -14,20 +13,12 @@ import pytest
 from vtsim.engine import force_function
 from vtsim.engine.model import SpeedTable
 
+from engine_support import compare_force_function_paths, metro_car_assembly
+
 
 @pytest.fixture(scope="module")
 def metro_model():
-    from vtsim.engine.assemble import assemble
-    from vtsim.params import load_scenario
-    from vtsim.simulation import build_contact_model, build_geometry, build_layout
-    from vtsim.vehicle.build import build_topology
-
-    sc = load_scenario("metro_curve_R400")
-    pair, table = build_geometry(sc)
-    topo = build_topology(sc.vehicle, name=Path(sc.vehicle_path).stem, half_spacing=pair.wheel_half_spacing)
-    layout = build_layout(sc)
-    cm = build_contact_model(sc, layout)
-    asm = assemble(topo, layout, table, cm, 16.67, start_s=10.0, nominal_half_spacing=pair.wheel_half_spacing)
+    asm, _, _ = metro_car_assembly(start_s=10.0)
     return asm.model
 
 
@@ -121,34 +112,10 @@ def test_speed_table_refuses_a_bad_table():
 def test_one_call_force_function_with_irregularity_and_nonlinear_parts(monkeypatch):
     """The tram of tram_curve_R50 (track irregularity, bump stops and nonlinear dampers): every evaluation of a
     short run by both paths from the same arc-length guess, equal to the last bit."""
-    from vtsim.engine.model import VehicleModel
     from vtsim.params import load_scenario
     from vtsim.simulation import simulate
 
-    original, one_call = VehicleModel.generalized_forces, force_function.vehicle_forces
-    seen = {"compared": 0, "one_call": 0, "worst": 0.0, "irregularity": False, "nonlinear": False}
-
-    def counted(model, *args):
-        done = one_call(model, *args)
-        seen["one_call"] += bool(done)
-        return done
-
-    def both(self, t, q, q_t, distributions=False):
-        seen["irregularity"] = self.element.irregularity is not None
-        seen["nonlinear"] = self.nonlinear is not None and self.nonlinear.count > 0
-        guess = None if self.element._s_guess is None else self.element._s_guess.copy()
-        inputs, self._one_call = self._one_call, None
-        python = original(self, t, q, q_t, distributions)
-        self._one_call = inputs
-        if guess is not None:
-            self.element._s_guess = guess
-            seen["worst"] = max(seen["worst"], float(np.max(np.abs(original(self, t, q, q_t, distributions)
-                                                                   - python))))
-            seen["compared"] += 1
-        return python
-
-    monkeypatch.setattr(force_function, "vehicle_forces", counted)
-    monkeypatch.setattr(VehicleModel, "generalized_forces", both)
+    seen = compare_force_function_paths(monkeypatch, force_function, "vehicle_forces")
     res = simulate(load_scenario("tram_curve_R50"), duration=0.01)
     assert res.status == "completed"
     assert seen["irregularity"] and seen["nonlinear"]

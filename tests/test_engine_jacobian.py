@@ -9,27 +9,15 @@ Exudyn's implicit solvers move a Lie-group node, by composing the rotation with 
 import numpy as np
 import pytest
 
-from engine_support import coordinate_step, metro_car_at_rest_state  # noqa: F401  (the module sets up the test path)
+from engine_support import coordinate_step, metro_car_assembly, metro_car_at_rest_state  # noqa: F401  (the module sets up the test path)
 
 
 @pytest.fixture(scope="module")
 def perturbed_car():
-    from pathlib import Path
-
-    from vtsim.engine.assemble import assemble
-    from vtsim.params import load_scenario
-    from vtsim.simulation import build_contact_model, build_geometry, build_layout
-    from vtsim.vehicle.build import build_topology
-
-    sc = load_scenario("metro_curve_R400")
-    pair, table = build_geometry(sc)
-    topo = build_topology(sc.vehicle, name=Path(sc.vehicle_path).stem, half_spacing=pair.wheel_half_spacing)
-    layout = build_layout(sc)
-    asm = assemble(topo, layout, table, build_contact_model(sc, layout), 16.67, start_s=10.0,
-                   nominal_half_spacing=pair.wheel_half_spacing)
+    asm, _, _ = metro_car_assembly(start_s=10.0)
     q, qt = (np.array(v) for v in asm.model.current_state())
     rng = np.random.default_rng(1)
-    wheelsets = [b for b, body in enumerate(topo.bodies) if body.kind == "wheelset"]
+    wheelsets = [b for b, body in enumerate(asm.model.topology.bodies) if body.kind == "wheelset"]
     for b in wheelsets:
         q[6 * b + 1] += rng.uniform(-3e-3, 3e-3)      # lateral offset, m
         q[6 * b + 4] += 1.0                            # turned 1 rad about the axle (rotation vector mixes)
