@@ -229,7 +229,7 @@ class TrackCoupling:
         """The vehicle object's generalised forces and the track coordinates' equations (6 B + 3 W,) into ``gf``
         from its coordinates ``q``, ``q_t`` at time ``t`` (s), in one compiled call
         (:func:`vehicle_forces_on_track_kernel`); ``fast`` the element's :class:`FastElement`, ``drive`` as for
-        :func:`vtsim.engine.fast_element.vehicle_forces_kernel`. The first evaluation of a step prepares the step
+        :func:`vtsim.engine.force_function.vehicle_forces_kernel`. The first evaluation of a step prepares the step
         first, as :meth:`add_offsets` does. Returns False (and has done nothing the Python path does not redo)
         without an earlier evaluation's arc-length guess or where a wheel left the window's coupled part (the
         Python path then raises its error)."""
@@ -587,7 +587,7 @@ def vehicle_forces_on_track_kernel(q, q_t, reference_positions, rot_kind, s_gues
     :meth:`TrackCoupling.add_offsets` and :meth:`TrackCoupling.rail_loads`). ``start``, ``length`` (m): the window;
     ``rail`` ... ``g`` as for :func:`vtsim.track.rail_kernels.condensed_rail_kernel` with the step's inputs
     ``q0c`` ... ``c`` (:meth:`TrackCoupling._prepare_step`); the drive's arguments as for
-    :func:`vtsim.engine.fast_element.vehicle_forces_kernel`. Returns the element's flat output, or ``[-1, w]``
+    :func:`vtsim.engine.force_function.vehicle_forces_kernel`. Returns the element's flat output, or ``[-1, w]``
     when wheel ``w`` is outside the window or its coupled part (nothing written to ``gf``).
     """
     nb = reference_positions.shape[0]
