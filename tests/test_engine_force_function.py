@@ -121,3 +121,24 @@ def test_one_call_force_function_with_irregularity_and_nonlinear_parts(monkeypat
     assert seen["irregularity"] and seen["nonlinear"]
     assert seen["compared"] > 20 and seen["one_call"] == seen["compared"]
     assert seen["worst"] == 0.0
+
+
+def test_a_load_changed_after_assembly_is_not_ignored(metro_model):
+    """The one-call path takes its inputs afresh when a load changes: a drive gain set after assembly acts. The
+    drive force ``-gain m (v - v_ref)`` is linear in the gain (hand calculation), so the forces at gains 0, g and 3 g
+    obey ``f(3 g) - f(0) = 3 (f(g) - f(0))``, and it is not zero at a state off the reference speed."""
+    model = metro_model
+    q, qt = _states(model, 1, seed=11)[0]
+    gain = model.loads.drive_gain
+    forces = {}
+    try:
+        for factor in (0.0, 1.0, 3.0):
+            model.loads.drive_gain = factor * gain
+            fused, python = _both(model, q, qt)
+            assert np.array_equal(fused, python)
+            forces[factor] = fused
+    finally:
+        model.loads.drive_gain = gain
+    drive = forces[1.0] - forces[0.0]
+    assert np.abs(drive).max() > 1.0
+    np.testing.assert_allclose(forces[3.0] - forces[0.0], 3.0 * drive, rtol=1e-9, atol=1e-6)

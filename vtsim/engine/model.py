@@ -314,8 +314,9 @@ class VehicleModel:
         self._object_index = np.concatenate([self._coordinate_index, self._track_index, self._rotor_index])
         self.energy = None
         #: the inputs of the force function in one compiled call (vtsim.engine.force_function), or None where a load
-        #: of the run needs the Python path
+        #: of the run needs the Python path; taken afresh when a load is changed (_one_call_key)
         self._one_call = force_function.one_call_inputs(self)
+        self._one_call_key = self._loads_key()
         self._gf = np.zeros(6 * self.n_bodies + self._n_track)
         self.evaluations = 0
         self.jacobians = 0
@@ -377,6 +378,12 @@ class VehicleModel:
         return fast_element.state_kernel(np.ascontiguousarray(q, dtype=float), np.ascontiguousarray(q_t, dtype=float),
                                          self.reference_positions, self.rotation_kinds)
 
+    def _loads_key(self):
+        """What the one-call force function's inputs are taken from (a change makes them be taken again)."""
+        loads, el = self.loads, self.element
+        return (id(loads.speed_reference), loads.drive_gain, loads.total_mass, len(loads.torques),
+                id(loads.traction), id(self.nonlinear), id(el.irregularity), id(el.rail_motion), id(self.rotors))
+
     def generalized_forces(self, t, q, q_t, distributions=False):
         """Generalised forces of the GenericODE2 object: global force and, per node, the body-frame torque
         (rotation vector) or its projection on the Tait-Bryan angles (compiled kernels of
@@ -384,6 +391,9 @@ class VehicleModel:
         # the state of this evaluation: a sample at the same state reads the element's results instead of
         # evaluating again (an implicit step ends with an evaluation at its converged state)
         self._evaluated = (t, np.array(q, dtype=float), np.array(q_t, dtype=float))
+        key = self._loads_key()
+        if key != self._one_call_key:        # a load changed since the inputs were taken
+            self._one_call, self._one_call_key = force_function.one_call_inputs(self), key
         if self._one_call is not None and self.energy is None and not distributions:
             # every load has a compiled form: one compiled call (the same kernels as below, vtsim.engine.force_function)
             t0 = _time.perf_counter()
