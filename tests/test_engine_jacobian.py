@@ -9,7 +9,8 @@ Exudyn's implicit solvers move a Lie-group node, by composing the rotation with 
 import numpy as np
 import pytest
 
-from engine_support import coordinate_step, metro_car_assembly, metro_car_at_rest_state  # noqa: F401  (the module sets up the test path)
+from engine_support import (coordinate_step, metro_car_assembly,  # noqa: F401  (the module sets up the test path)
+                            metro_car_at_rest_state)
 
 
 @pytest.fixture(scope="module")
