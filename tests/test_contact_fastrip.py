@@ -341,10 +341,19 @@ def test_kernels_match_public_wrappers(normal_model):
         f = fastrip_strips(n.semi_axis_a[k], n.semi_axis_b[k], inp.creepage_x[k], inp.creepage_y[k], inp.spin[k],
                            STEEL.G, STEEL.nu, C["C11"][k], C["C22"][k], C["C23"][k], n.y[k], x0[k], n.half_length[k],
                            n.amplitude[k], n.dy[k], mu[k], False, g.edges, g.t, g.t_mid, g.h_fac, g.shape_ell, o[0],
-                           o[1], o[2], o[3], o[4], np.zeros((4, ny, nx)))
+                           o[1], o[2], o[3], o[4], np.zeros((4, ny, nx)), True)
         np.testing.assert_allclose(f, (rr["force_x"][k], rr["force_y"][k], rr["spin_moment"][k]), rtol=1e-14)
         np.testing.assert_array_equal(o[1], rr["traction_y"][k])
         np.testing.assert_array_equal(o[3], rr["slip_y"][k])
+        # forces only (the element's evaluations): the same sums in the same order, the slips not written
+        blank = np.zeros((5, ny, nx))
+        f_only = fastrip_strips(n.semi_axis_a[k], n.semi_axis_b[k], inp.creepage_x[k], inp.creepage_y[k],
+                                inp.spin[k], STEEL.G, STEEL.nu, C["C11"][k], C["C22"][k], C["C23"][k], n.y[k], x0[k],
+                                n.half_length[k], n.amplitude[k], n.dy[k], mu[k], False, g.edges, g.t, g.t_mid,
+                                g.h_fac, g.shape_ell, blank[0], blank[1], blank[2], blank[3], blank[4],
+                                np.zeros((4, ny, nx)), False)
+        assert f_only == f
+        assert not blank[2:4].any()
     # FaStrip-YAW is the same computation (module docstring of vtsim.contact.fastrip)
     ry = fastrip(n, g, inp.creepage_x, inp.creepage_y, inp.spin, mu, STEEL, C, yaw_variant=True)
     np.testing.assert_array_equal(ry["force_y"], rr["force_y"])

@@ -78,7 +78,7 @@ def slip_length(X, eta_n, phi_n):
 
 @kernel
 def fastrip_strips(a_e, b_e, xi, eta, phi, G, nu, c11, c22, c23, y, x0, aj, amp, dy, mu_c, yaw_variant,
-                   edges, cell_t, cell_tmid, cell_h, shape_ell, px, py, sx, sy, stick, work):
+                   edges, cell_t, cell_tmid, cell_h, shape_ell, px, py, sx, sy, stick, work, store):
     """FaStrip / FaStrip-YAW on the strips of one patch (Sichani et al. 2016; Yang et al. 2022 eqs. 14-23).
 
     Parameters
@@ -103,9 +103,13 @@ def fastrip_strips(a_e, b_e, xi, eta, phi, G, nu, c11, c22, c23, y, x0, aj, amp,
     cell_t, cell_tmid, cell_h, shape_ell : ndarray (nx,)
         Of :func:`vtsim.contact.normal.grid_constants`.
     px, py, sx, sy, stick : ndarray (ny, nx), written
-        Tractions on the wheel (Pa), slip per unit rolling speed (-), stick flag (1.0/0.0).
+        Tractions on the wheel (Pa), slip per unit rolling speed (-), stick flag (1.0/0.0); the slips and stick
+        flags only with ``store`` (without, ``sx`` and ``sy`` are not written and ``stick`` holds scratch).
     work : ndarray (4, ny, nx)
         Scratch (the FASTSIM march).
+    store : bool
+        Write the slips and stick flags; without, the forces alone (the wheel-rail element's evaluations need no
+        more).
 
     Returns
     -------
@@ -132,6 +136,10 @@ def fastrip_strips(a_e, b_e, xi, eta, phi, G, nu, c11, c22, c23, y, x0, aj, amp,
     fastsim_strips(a_e, b_e, xi, eta, phi, G, c11, c22, c23, y, x0, aj, amp, dy, shape_ell, px, cell_t, cell_tmid,
                    cell_h, fts_x, fts_y, fts_sx, fts_sy, stick, True)
     L1, L2, _ = fastsim_flexibility(a_e, b_e, G, c11, c22, c23)
+    # the antiderivative of sqrt(1 - s^2) at the cell edges, the same on every strip (units of the half-length)
+    F_e = np.empty(nx + 1)
+    for i in range(nx + 1):
+        F_e[i] = sqrt_antiderivative(edges[i])
     fx = 0.0
     fy = 0.0
     mz = 0.0
@@ -172,14 +180,15 @@ def fastrip_strips(a_e, b_e, xi, eta, phi, G, nu, c11, c22, c23, y, x0, aj, amp,
             r2 = 1.0
         fac = mup / a_s
         den = a_j * dt
-        # the antiderivatives at the cell edges are shared by neighbouring cells: one asin per edge
-        F0 = sqrt_antiderivative(edges[0])
-        G0 = sqrt_antiderivative((a_j * edges[0] - d) / r2) if partial else 0.0
+        # the antiderivatives at the cell edges are shared by neighbouring cells: the stick part's one asin per
+        # edge, taken only in the stick zone (the slip zone does not use it)
+        G0 = math.nan   # the stick part's antiderivative at the cell's rear edge, once known
         for i in range(nx):
             e0 = a_j * edges[i]
             e1 = a_j * edges[i + 1]
             # cell averages of sqrt(a_j^2 - s^2) over the slip part [e0, min(e1, s_b)] and the stick part
-            F1 = sqrt_antiderivative(edges[i + 1])
+            F0 = F_e[i]
+            F1 = F_e[i + 1]
             if e1 <= s_b:
                 sb0 = e1
                 Fb = F1
@@ -192,13 +201,14 @@ def fastrip_strips(a_e, b_e, xi, eta, phi, G, nu, c11, c22, c23, y, x0, aj, amp,
             A_slip = a_j * a_j * (Fb - F0) / den
             A_stick = a_j * a_j * (F1 - Fb) / den
             S2 = 0.0
-            if partial:
+            if partial and e1 > s_b:
                 G1 = sqrt_antiderivative((e1 - d) / r2)
-                if e1 > s_b:
-                    Gb = G0 if sb0 == e0 else sqrt_antiderivative((sb0 - d) / r2)
-                    S2 = r2 * r2 * (G1 - Gb) / den
+                if sb0 == e0:
+                    Gb = G0 if G0 == G0 else sqrt_antiderivative((e0 - d) / r2)
+                else:
+                    Gb = sqrt_antiderivative((sb0 - d) / r2)
+                S2 = r2 * r2 * (G1 - Gb) / den
                 G0 = G1
-            F0 = F1
             tx = fts_x[j, i]
             ty = fts_y[j, i]
             tm = math.sqrt(tx * tx + ty * ty)
@@ -213,6 +223,12 @@ def fastrip_strips(a_e, b_e, xi, eta, phi, G, nu, c11, c22, c23, y, x0, aj, amp,
             px[j, i] = pxi
             py[j, i] = pyi
             s_c = a_j * cell_t[i]
+            area = den * dy
+            fx += pxi * area
+            fy += pyi * area
+            mz += ((s_c + x0[j]) * pyi - y[j] * pxi) * area
+            if not store:
+                continue
             is_stick = partial and s_c >= s_b and shape_ell[i] > 0.0
             stick[j, i] = 1.0 if is_stick else 0.0
             pm = math.sqrt(pxi * pxi + pyi * pyi)
@@ -235,21 +251,17 @@ def fastrip_strips(a_e, b_e, xi, eta, phi, G, nu, c11, c22, c23, y, x0, aj, amp,
                 smag = math.sqrt(ex * ex + ey * ey)
                 sx[j, i] = -smag * vx
                 sy[j, i] = -smag * vy
-            area = den * dy
-            fx += pxi * area
-            fy += pyi * area
-            mz += ((s_c + x0[j]) * pyi - y[j] * pxi) * area
     return fx, fy, mz
 
 
 @kernel
 def _fastrip_patches(a, b, xi, eta, phi, G, nu, c11, c22, c23, y, x0, aj, amp, dy, mu_c, yaw_variant, edges,
-                     cell_t, cell_tmid, cell_h, shape_ell, px, py, sx, sy, stick, work, fx, fy, mz):
+                     cell_t, cell_tmid, cell_h, shape_ell, px, py, sx, sy, stick, work, fx, fy, mz, store):
     for k in range(a.shape[0]):
         fx[k], fy[k], mz[k] = fastrip_strips(a[k], b[k], xi[k], eta[k], phi[k], G, nu, c11[k], c22[k], c23[k], y[k],
                                              x0[k], aj[k], amp[k], dy[k], mu_c[k], yaw_variant, edges, cell_t,
                                              cell_tmid, cell_h, shape_ell, px[k], py[k], sx[k], sy[k], stick[k],
-                                             work)
+                                             work, store)
 
 
 def fastrip(normal: NormalSolution, grid: CellGrid, creepage_x, creepage_y, spin, mu, material, coefficients,
@@ -288,7 +300,7 @@ def fastrip(normal: NormalSolution, grid: CellGrid, creepage_x, creepage_y, spin
                      np.ascontiguousarray(normal.amplitude, dtype=float), arr["dy"], arr["mu_c"], bool(yaw_variant),
                      np.ascontiguousarray(grid.edges), np.ascontiguousarray(grid.t), np.ascontiguousarray(grid.t_mid),
                      np.ascontiguousarray(grid.h_fac), np.ascontiguousarray(grid.shape_ell), out[0], out[1], out[2],
-                     out[3], out[4], work, fx, fy, mz)
+                     out[3], out[4], work, fx, fy, mz, bool(distributions))
     res = {"force_x": fx, "force_y": fy, "spin_moment": mz}
     if distributions:
         res.update(traction_x=out[0], traction_y=out[1], slip_x=out[2], slip_y=out[3], stick=out[4] > 0.5)

@@ -153,17 +153,48 @@ def strip_influence(n_target, y_t, x0_t, y, dy, xe, weight, a_j, work, bits_tmp,
       ``f = 1/r``, ``f_xx = (2 X^2 - Y^2)/r^5``, ``f_xxxx = (24 X^4 - 72 X^2 Y^2 + 9 Y^4)/r^9``,
       ``f_xxyy = (81 X^2 Y^2 - 12 X^4 - 12 Y^4)/r^9`` (and ``f_yy``, ``f_yyyy`` with X and Y exchanged); the
       averages of ``u^2``, ``u^4`` and ``u^2 v^2`` over the cell are ``h^2/12``, ``h^4/80`` and ``h^2 k^2/144``.
+      These terms are evaluated in single precision, in coordinates scaled by the patch width (so that ``1/r^9``
+      stays far from float32's range), and summed in double precision. Every term is positive, so the sum carries
+      the terms' relative rounding of about 6e-8 (measured on the contact patches of a curving run: 7e-8 on the
+      influence sums), well below the expansion's own error (see :data:`FAR_FIELD`); at half the width of a
+      double, a vector instruction takes twice the cells, and the square root and division, which bound this loop,
+      cost less per value.
 
     Sources without length (``a_j = 0``, zero weight) are skipped.
     """
     ny, ne = xe.shape
     nx = ne - 1
+    nc = ny * nx
+    # The cells' constants of the far-field expansion (single precision, lengths in units of the patch width),
+    # flat over all strips, so that the loop over the cells of a target vectorises in one run of ny nx values. A
+    # source without length gets zero weight, so its cells add 0.
+    f32 = np.float32
+    cx = np.empty(nc, dtype=f32)
+    cy = np.empty(nc, dtype=f32)
+    ch2 = np.empty(nc, dtype=f32)
+    cw = np.empty(nc, dtype=f32)
+    terms = np.empty(nc, dtype=f32)
+    scale = 1.0 / (ny * dy) if dy > 0 else 1.0
+    dx_max = 0.0
+    for j in range(ny):
+        dxj = (xe[j, nx] - xe[j, 0]) / nx
+        live = a_j[j] > 0
+        if live:
+            dx_max = max(dx_max, dxj)
+        for c in range(nx):
+            cx[j * nx + c] = (xe[j, 0] + (c + 0.5) * dxj) * scale
+            cy[j * nx + c] = y[j] * scale
+            ch2[j * nx + c] = (dxj * scale) ** 2
+            cw[j * nx + c] = weight[j, c] * (dxj * dy) if live else 0.0
+    # no strip farther than this from a target laterally holds a near cell (see _near_cells): the other strips
+    # are passed over without the search for near cells
+    R_max = FAR_FIELD * max(dx_max, dy)
     n = 0
     # pass 1: the logarithms' arguments of the near cells' edges
     for i in range(n_target):
         x0i = x0_t[i]
         for j in range(ny):
-            if not a_j[j] > 0:
+            if not a_j[j] > 0 or not abs(y[j] - y_t[i]) < R_max:
                 continue
             dxj = (xe[j, nx] - xe[j, 0]) / nx
             c_lo, c_hi = _near_cells(xe[j, 0], dxj, dy, y[j] - y_t[i], x0i, nx)
@@ -207,54 +238,52 @@ def strip_influence(n_target, y_t, x0_t, y, dy, xe, weight, a_j, work, bits_tmp,
             work[n + 1] = vb if vb > 0 else 1.0
             n += 2
     log_vec(work, n, bits_tmp, k_tmp)
-    # pass 2: exact integrals of the near cells, the fourth-order expansion elsewhere
+    # pass 2: the fourth-order expansion for every cell, the near cells' terms replaced by their exact integrals
     n = 0
-    terms = np.empty(nx)
-    c24 = 1.0 / 24.0
-    dy2 = dy * dy
+    c24 = f32(1.0 / 24.0)
+    dy2 = f32((dy * scale) ** 2)
     dy4 = dy2 * dy2
-    c1920 = 1.0 / 1920.0
-    c576 = 1.0 / 576.0
+    c1920 = f32(1.0 / 1920.0)
+    c576 = f32(1.0 / 576.0)
+    one, zero = f32(1.0), f32(0.0)
+    k2, k9, k12, k24, k72, k81 = f32(2.0), f32(9.0), f32(12.0), f32(24.0), f32(72.0), f32(81.0)
     for i in range(n_target):
-        acc = 0.0
         x0i = x0_t[i]
+        yi = y_t[i]
+        x0s = f32(x0i * scale)
+        yis = f32(yi * scale)
+        # every cell by the fourth-order expansion, in a loop without branches or a running sum so that it
+        # vectorises (without fast-math the compiler keeps a sum's order)
+        for c in range(nc):
+            X = cx[c] - x0s
+            Yc = cy[c] - yis
+            X2 = X * X
+            Y2 = Yc * Yc
+            r2 = X2 + Y2
+            # a cell centred on the target (odd nx) is a near cell: its term is dropped, never inf
+            inv_r = one / np.sqrt(r2) if r2 > zero else zero
+            inv_r2 = inv_r * inv_r
+            inv_r4 = inv_r2 * inv_r2
+            dx2 = ch2[c]
+            X4 = X2 * X2
+            Y4 = Y2 * Y2
+            XY = X2 * Y2
+            corr = ((dx2 * (k2 * X2 - Y2) + dy2 * (k2 * Y2 - X2)) * c24 * inv_r4
+                    + ((dx2 * dx2 * (k24 * X4 - k72 * XY + k9 * Y4) + dy4 * (k24 * Y4 - k72 * XY + k9 * X4))
+                       * c1920 + dx2 * dy2 * (k81 * XY - k12 * (X4 + Y4)) * c576) * (inv_r4 * inv_r4))
+            terms[c] = cw[c] * (one + corr) * inv_r
+        # the near cells: their terms dropped and their exact integrals taken
+        acc = 0.0
         for j in range(ny):
-            if not a_j[j] > 0:
+            if not a_j[j] > 0 or not abs(y[j] - y_t[i]) < R_max:
                 continue
             dxj = (xe[j, nx] - xe[j, 0]) / nx
-            Yc = y[j] - y_t[i]
+            Yc = y[j] - yi
             c_lo, c_hi = _near_cells(xe[j, 0], dxj, dy, Yc, x0i, nx)
-            # every cell by the fourth-order expansion (a loop without branches or a running sum, so that it
-            # vectorises: without fast-math the compiler keeps a sum's order), then the near cells' terms dropped
-            # (they take the exact integrals below) and the rest summed
-            area = dxj * dy
-            dx2 = dxj * dxj
-            dx4 = dx2 * dx2
-            Y2 = Yc * Yc
-            xc0 = xe[j, 0] + 0.5 * dxj - x0i
-            for c in range(nx):
-                X = xc0 + c * dxj
-                X2 = X * X
-                r2 = X2 + Y2
-                # a cell centred on the target (odd nx) is a near cell: its term is dropped, never inf
-                inv_r = 1.0 / math.sqrt(r2) if r2 > 0 else 0.0
-                inv_r2 = inv_r * inv_r
-                inv_r4 = inv_r2 * inv_r2
-                X4 = X2 * X2
-                Y4 = Y2 * Y2
-                XY = X2 * Y2
-                corr = ((dx2 * (2.0 * X2 - Y2) + dy2 * (2.0 * Y2 - X2)) * c24 * inv_r4
-                        + ((dx4 * (24.0 * X4 - 72.0 * XY + 9.0 * Y4) + dy4 * (24.0 * Y4 - 72.0 * XY + 9.0 * X4)) * c1920
-                           + dx2 * dy2 * (81.0 * XY - 12.0 * (X4 + Y4)) * c576) * (inv_r4 * inv_r4))
-                terms[c] = weight[j, c] * (1.0 + corr) * inv_r
-            for c in range(max(c_lo, 0), c_hi + 1):
-                terms[c] = 0.0
-            far = 0.0
-            for c in range(nx):
-                far += terms[c]
-            acc += far * area
             if c_lo > c_hi:
                 continue
+            for c in range(c_lo, c_hi + 1):
+                terms[j * nx + c] = zero   # the exact integral below instead
             m = c_hi - c_lo + 2
             Yt = Yc + 0.5 * dy
             Yb = Yt - dy
@@ -282,7 +311,23 @@ def strip_influence(n_target, y_t, x0_t, y, dy, xe, weight, a_j, work, bits_tmp,
                     acc += (q - q_prev) * weight[j, c_lo + k - 1]
                 q_prev = q
             n += stride * m + 2
-        I[i] = acc
+        # the far terms summed in double precision in eight interleaved partial sums: a fixed order, whose eight
+        # chains of additions overlap in the processor (one running sum waits for each addition in turn)
+        s0 = s1 = s2 = s3 = s4 = s5 = s6 = s7 = 0.0
+        n8 = nc - nc % 8
+        for c in range(0, n8, 8):
+            s0 += float(terms[c])
+            s1 += float(terms[c + 1])
+            s2 += float(terms[c + 2])
+            s3 += float(terms[c + 3])
+            s4 += float(terms[c + 4])
+            s5 += float(terms[c + 5])
+            s6 += float(terms[c + 6])
+            s7 += float(terms[c + 7])
+        far = ((s0 + s1) + (s2 + s3)) + ((s4 + s5) + (s6 + s7))
+        for c in range(n8, nc):
+            far += float(terms[c])
+        I[i] = acc + far * scale
 
 
 @kernel

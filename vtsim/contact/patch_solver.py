@@ -178,7 +178,7 @@ def solve_patch(code, st, tabs, fr, pen, A, B, xi, eta, phi, speed, rail_y, trac
         else:
             fx, fy, mz = fastrip_strips(a, b, xi, eta, phi, G, nu, c11, c22, c23, ys, x0s, a_s, amps, dys, mu_c,
                                         tang == FASTRIP_YAW, edges, cell_c[0], cell_c[1], cell_c[2], cell_c[3],
-                                        px, py, sxs, sys_, stick, ws[W_GRID_WORK])
+                                        px, py, sxs, sys_, stick, ws[W_GRID_WORK], cells)
         # one constant friction: its value (the pressure-weighted mean of equal values)
         mu_mean = fs[kf, F_MU0] if fs[kf, F_CONST] > 0.5 else grid_mean_friction(mu_c, amps, a_s, dys, cell_c[3])
     else:
