@@ -190,9 +190,14 @@ def strip_influence(n_target, y_t, x0_t, y, dy, xe, weight, a_j, work, bits_tmp,
     # are passed over without the search for near cells
     R_max = FAR_FIELD * max(dx_max, dy)
     n = 0
-    # pass 1: the logarithms' arguments of the near cells' edges
+    # pass 1: the logarithms' arguments of the near cells' edges; the pairs of a target and a source strip with
+    # near cells listed for pass 2 (source strip, first and last near cell), target by target
+    pairs = np.empty((n_target * ny, 3), dtype=np.int64)
+    first_pair = np.empty(n_target + 1, dtype=np.int64)
+    n_pairs = 0
     for i in range(n_target):
         x0i = x0_t[i]
+        first_pair[i] = n_pairs
         for j in range(ny):
             if not a_j[j] > 0 or not abs(y[j] - y_t[i]) < R_max:
                 continue
@@ -200,6 +205,10 @@ def strip_influence(n_target, y_t, x0_t, y, dy, xe, weight, a_j, work, bits_tmp,
             c_lo, c_hi = _near_cells(xe[j, 0], dxj, dy, y[j] - y_t[i], x0i, nx)
             if c_lo > c_hi:
                 continue
+            pairs[n_pairs, 0] = j
+            pairs[n_pairs, 1] = c_lo
+            pairs[n_pairs, 2] = c_hi
+            n_pairs += 1
             m = c_hi - c_lo + 2  # edges c_lo .. c_hi + 1
             Yt = y[j] - y_t[i] + 0.5 * dy
             Yb = Yt - dy
@@ -237,6 +246,7 @@ def strip_influence(n_target, y_t, x0_t, y, dy, xe, weight, a_j, work, bits_tmp,
             work[n] = vt if vt > 0 else 1.0
             work[n + 1] = vb if vb > 0 else 1.0
             n += 2
+    first_pair[n_target] = n_pairs
     log_vec(work, n, bits_tmp, k_tmp)
     # pass 2: the fourth-order expansion for every cell, the near cells' terms replaced by their exact integrals
     n = 0
@@ -274,14 +284,11 @@ def strip_influence(n_target, y_t, x0_t, y, dy, xe, weight, a_j, work, bits_tmp,
             terms[c] = cw[c] * (one + corr) * inv_r
         # the near cells: their terms dropped and their exact integrals taken
         acc = 0.0
-        for j in range(ny):
-            if not a_j[j] > 0 or not abs(y[j] - y_t[i]) < R_max:
-                continue
-            dxj = (xe[j, nx] - xe[j, 0]) / nx
+        for p in range(first_pair[i], first_pair[i + 1]):
+            j = pairs[p, 0]
+            c_lo = pairs[p, 1]
+            c_hi = pairs[p, 2]
             Yc = y[j] - yi
-            c_lo, c_hi = _near_cells(xe[j, 0], dxj, dy, Yc, x0i, nx)
-            if c_lo > c_hi:
-                continue
             for c in range(c_lo, c_hi + 1):
                 terms[j * nx + c] = zero   # the exact integral below instead
             m = c_hi - c_lo + 2
