@@ -146,3 +146,18 @@ def test_fast_preset_agrees_with_reference_for_the_tram():
     mask = _in_circle(ref, s0, s1)
     assert mask.sum() > 3000
     _agree(fast, ref, mask)
+
+
+def test_the_force_functions_vectors_raise_no_allocation_warning(monkeypatch, capfd):
+    # Exudyn warns at the end of an implicit run that allocated more vectors than Newton steps and more than
+    # exudyn.solver.solverCheckMemoryAllocationsThreshold ("solver may be slow"); the two vectors of each
+    # evaluation's Python call are allowed for. With the threshold at 100, as if the run were a thousand times
+    # longer, 0.1 s of the main job (about 250 evaluations, 500 vectors) stays silent, and the threshold is
+    # restored after it.
+    import exudyn.solver
+
+    monkeypatch.setattr(exudyn.solver, "solverCheckMemoryAllocationsThreshold", 100)
+    res = simulate(_fast(load_scenario("metro_curve_R400")), duration=0.1)
+    assert res.metadata["force_evaluations"] > 100
+    assert "memory allocations" not in capfd.readouterr().out
+    assert exudyn.solver.solverCheckMemoryAllocationsThreshold == 100

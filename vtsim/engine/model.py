@@ -25,6 +25,7 @@ import time as _time
 from dataclasses import dataclass, field
 
 import exudyn as exu
+import exudyn.solver as exu_solver
 import numpy as np
 from exudyn.utilities import RigidBodyInertia
 
@@ -859,6 +860,14 @@ class VehicleModel:
         suppress = exu.config.suppressWarnings
         if method in ("rk44", "rk67"):
             exu.config.suppressWarnings = True
+        # The implicit solvers warn the same way at the end of a run once it has allocated more vectors than Newton
+        # steps and more than exudyn.solver.solverCheckMemoryAllocationsThreshold (100 000) in all: the main job
+        # does after about 13 s. Those are the two vectors of each evaluation's Python call (8 046 for 4 014
+        # evaluations of the main job, counted by exudyn.special.InfoStat), a heap allocation of the coordinates'
+        # size each against some 300 us for the evaluation. For the run the threshold allows ten evaluations a
+        # step, so that allocations beyond these are still reported.
+        allocations = exu_solver.solverCheckMemoryAllocationsThreshold
+        exu_solver.solverCheckMemoryAllocationsThreshold = max(allocations, 2 * 10 * n_steps)
         try:
             mbs.SolveDynamic(sim, solverType=solver_type)
         except KeyboardInterrupt:
@@ -872,6 +881,7 @@ class VehicleModel:
                                     f"({self._suspect_bodies()}): {cause}")
         finally:
             exu.config.suppressWarnings = suppress
+            exu_solver.solverCheckMemoryAllocationsThreshold = allocations
         if self.interrupted and state["status"] in ("completed", "diverged"):
             t, s = where()
             state["status"] = "interrupted"
