@@ -148,16 +148,17 @@ def test_fast_preset_agrees_with_reference_for_the_tram():
     _agree(fast, ref, mask)
 
 
-def test_the_force_functions_vectors_raise_no_allocation_warning(monkeypatch, capfd):
-    # Exudyn warns at the end of an implicit run that allocated more vectors than Newton steps and more than
-    # exudyn.solver.solverCheckMemoryAllocationsThreshold ("solver may be slow"); the two vectors of each
+@pytest.mark.parametrize("preset, duration", [(_fast, 0.1), (_reference, 0.02)])
+def test_the_force_functions_vectors_raise_no_allocation_warning(monkeypatch, capfd, preset, duration):
+    # Exudyn warns at the end of a run that allocated more vectors than Newton steps (explicit: stages) and more
+    # than exudyn.solver.solverCheckMemoryAllocationsThreshold ("solver may be slow"); the two vectors of each
     # evaluation's Python call are allowed for. With the threshold at 100, as if the run were a thousand times
-    # longer, 0.1 s of the main job (about 250 evaluations, 500 vectors) stays silent, and the threshold is
-    # restored after it.
+    # longer, a short piece of the main job (fast: about 250 evaluations, 500 vectors; reference, RK44 at 1e-4 s:
+    # 800 evaluations) stays silent, and the threshold is restored after it.
     import exudyn.solver
 
     monkeypatch.setattr(exudyn.solver, "solverCheckMemoryAllocationsThreshold", 100)
-    res = simulate(_fast(load_scenario("metro_curve_R400")), duration=0.1)
+    res = simulate(preset(load_scenario("metro_curve_R400")), duration=duration)
     assert res.metadata["force_evaluations"] > 100
     assert "memory allocations" not in capfd.readouterr().out
     assert exudyn.solver.solverCheckMemoryAllocationsThreshold == 100

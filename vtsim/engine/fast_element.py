@@ -848,6 +848,20 @@ def drive_kernel(force, velocity, bodies, tangent, gain_mass, v_ref):
 
 
 @kernel
+def drive_and_generalized_forces(out, o_wh, o_rot, nw, fm, velocity, rotation, q, rot_kind, drive_bodies,
+                                 drive_gain_mass, speed_s, speed_v, gf):
+    """The end of the one-call force functions: the speed-holding drive (:func:`drive_kernel`, its reference speed
+    interpolated in the table ``speed_s`` (m), ``speed_v`` (m/s) at the wheels' mean track position; none without
+    ``drive_bodies``) added to the body forces ``fm`` (2, B, 3), then Exudyn's generalised forces
+    (:func:`generalized_forces_kernel`) into ``gf`` (6 B,); ``out``, ``o_wh``, ``o_rot``: the element's flat output
+    and the offsets of its blocks, ``nw`` wheels."""
+    if drive_bodies.shape[0] > 0:
+        s_ref, tangent = track_reference_kernel(out, o_wh, o_rot, nw)
+        drive_kernel(fm[0], velocity, drive_bodies, tangent, drive_gain_mass, np.interp(s_ref, speed_s, speed_v))
+    gf[:] = generalized_forces_kernel(fm[0], fm[1], rotation, q, rot_kind)
+
+
+@kernel
 def increment_map(kind, x, y, z, J):
     """The body-frame rotation increment of a Newton increment ``d`` of a body's rotation coordinates, ``J d``, into
     ``J`` (3, 3): ``G`` of Tait-Bryan angles (:func:`_xyz_local_g`), whose increments Exudyn adds to the angles; the

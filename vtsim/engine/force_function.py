@@ -22,8 +22,8 @@ import numpy as np
 
 from vtsim._jit import kernel
 from vtsim.engine.fast_element import (_B_TRK, _B_TRK_P, _B_W_F, _I_CODE, _I_W_BODY, N_IRR, OK, _fb, _fv, _iv,
-                                       drive_kernel, element_kernel, generalized_forces_kernel, output_layout,
-                                       project_kernel, state_kernel, track_reference_kernel)
+                                       drive_and_generalized_forces, element_kernel, output_layout, project_kernel,
+                                       state_kernel)
 from vtsim.engine.nonlinear import nonlinear_kernel
 from vtsim.track.rail_tables import OK as LOOKUP_OK
 from vtsim.track.rail_tables import rail_offsets_kernel
@@ -41,9 +41,9 @@ def vehicle_forces_kernel(q, q_t, reference_positions, rot_kind, s_guess, cf, ci
     :meth:`vtsim.track.irregularity.TrackIrregularity.rail_offsets`, wheels' ``side``); the element
     (:func:`element_kernel`, constants ``cf``, ``ci``, work buffers); with ``has_nl`` the nonlinear suspension
     parts (:func:`vtsim.engine.nonlinear.nonlinear_kernel` on the arrays ``conn_i`` ... ``kin`` of
-    :class:`vtsim.engine.nonlinear.NonlinearConnections`); the speed-holding drive (:func:`drive_kernel`, the
-    reference speed interpolated in ``speed_s`` (m), ``speed_v`` (m/s) at the wheels' mean track position; none
-    without ``drive_bodies``); the generalised forces (:func:`generalized_forces_kernel`).
+    :class:`vtsim.engine.nonlinear.NonlinearConnections`); the speed-holding drive and the generalised forces
+    (:func:`vtsim.engine.fast_element.drive_and_generalized_forces`, the reference speed interpolated in
+    ``speed_s`` (m), ``speed_v`` (m/s); none without ``drive_bodies``).
 
     Returns the element's flat output (its force block with the nonlinear parts and the drive added, as on the
     Python path), or ``[-1, 0]`` when the irregularity's lookup refused a position (the Python path then raises
@@ -71,10 +71,8 @@ def vehicle_forces_kernel(q, q_t, reference_positions, rot_kind, s_guess, cf, ci
                                   rot0, kin)
         fm[0] += f2
         fm[1] += m2
-    if drive_bodies.shape[0] > 0:
-        s_ref, tangent = track_reference_kernel(out, o_wh, o_rot, nw)
-        drive_kernel(fm[0], velocity, drive_bodies, tangent, drive_gain_mass, np.interp(s_ref, speed_s, speed_v))
-    gf[:] = generalized_forces_kernel(fm[0], fm[1], rotation, q, rot_kind)
+    drive_and_generalized_forces(out, o_wh, o_rot, nw, fm, velocity, rotation, q, rot_kind, drive_bodies,
+                                 drive_gain_mass, speed_s, speed_v, gf)
     return out
 
 

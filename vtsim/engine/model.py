@@ -115,6 +115,11 @@ SOLVER_TYPES = {
 }
 IMPLICIT_METHODS = ("generalized_alpha", "trapezoidal_index2")
 
+#: Evaluations of the force function a step that Exudyn's check of memory allocations allows for (see
+#: :meth:`VehicleModel.run`): more than RK44's four stages and than the two to five evaluations a step of the
+#: implicit solvers on the vehicles measured (the tram: 4.9).
+EVALUATIONS_PER_STEP_ALLOWED = 12
+
 #: Above this many body coordinates the implicit solvers use Exudyn's sparse linear solver (and always with a
 #: flexible track). Measured with the same evaluations and Jacobians: the tram (35 bodies, 210 coordinates), first
 #: 2.5 s, 7.3 s of wall time sparse against 12.1 s dense; the metro car (7 bodies, 42), first 4 s, 5.4 s sparse
@@ -853,21 +858,16 @@ class VehicleModel:
         self.callback_error = None
         self.interrupted = False
         start = _time.perf_counter()
-        # With a Python force function Exudyn's fixed-step explicit solvers warn at every run that memory is
-        # allocated in every step ("solver may be slow"): that is how a user function returns its forces and says
-        # nothing about the model, so it is kept off the user's console there. The adaptive and implicit solvers
-        # keep their warnings (step-size and Newton messages matter).
-        suppress = exu.config.suppressWarnings
-        if method in ("rk44", "rk67"):
-            exu.config.suppressWarnings = True
-        # The implicit solvers warn the same way at the end of a run once it has allocated more vectors than Newton
-        # steps and more than exudyn.solver.solverCheckMemoryAllocationsThreshold (100 000) in all: the main job
-        # does after about 13 s. Those are the two vectors of each evaluation's Python call (8 046 for 4 014
-        # evaluations of the main job, counted by exudyn.special.InfoStat), a heap allocation of the coordinates'
-        # size each against some 300 us for the evaluation. For the run the threshold allows ten evaluations a
-        # step, so that allocations beyond these are still reported.
+        # Exudyn warns at the end of a run ("... memory allocations, which seem to occur in every time step ...
+        # solver may be slow") once it has allocated more vectors than Newton steps (explicit solvers: stages) and
+        # more than exudyn.solver.solverCheckMemoryAllocationsThreshold (100 000) in all; the main job does after
+        # about 13 s. Those are the two vectors of each evaluation's Python call (8 046 for 4 014 evaluations of
+        # the main job, counted by exudyn.special.InfoStat), a heap allocation of the coordinates' size each against
+        # some 300 us for the evaluation: how a user function returns its forces, nothing about the model. For the
+        # run the threshold allows EVALUATIONS_PER_STEP_ALLOWED evaluations a step, so that allocations beyond
+        # these are still reported, and Exudyn's other warnings stay on.
         allocations = exu_solver.solverCheckMemoryAllocationsThreshold
-        exu_solver.solverCheckMemoryAllocationsThreshold = max(allocations, 2 * 10 * n_steps)
+        exu_solver.solverCheckMemoryAllocationsThreshold = max(allocations, 2 * EVALUATIONS_PER_STEP_ALLOWED * n_steps)
         try:
             mbs.SolveDynamic(sim, solverType=solver_type)
         except KeyboardInterrupt:
@@ -880,7 +880,6 @@ class VehicleModel:
                 state["message"] = (f"numerical divergence: the solver failed after t = {t:.4f} s, s = {s:.2f} m "
                                     f"({self._suspect_bodies()}): {cause}")
         finally:
-            exu.config.suppressWarnings = suppress
             exu_solver.solverCheckMemoryAllocationsThreshold = allocations
         if self.interrupted and state["status"] in ("completed", "diverged"):
             t, s = where()

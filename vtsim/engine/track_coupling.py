@@ -41,9 +41,8 @@ import numpy as np
 from vtsim._jit import kernel
 from vtsim.engine.fast_element import (IRR_DY, IRR_DZ, IRR_ROLL, IRR_SLOPE_Y, IRR_SLOPE_Z, IRR_VY, IRR_VZ,
                                        N_IRR, OK, SC_SPIN_MOMENT, V_CP_POSITION, V_FORCE_GLOBAL, V_NORMAL_GLOBAL,
-                                       V_POSITION_GLOBAL, WH_DY, WH_DZ, drive_kernel, element_kernel,
-                                       generalized_forces_kernel, output_layout, project_kernel, state_kernel,
-                                       track_reference_kernel)
+                                       V_POSITION_GLOBAL, WH_DY, WH_DZ, drive_and_generalized_forces,
+                                       element_kernel, output_layout, project_kernel, state_kernel)
 from vtsim.engine.track_integrator import TrackIntegrator
 from vtsim.track.rail_kernels import compliance_kernel, condensed_rail_kernel
 
@@ -611,10 +610,8 @@ def vehicle_forces_on_track_kernel(q, q_t, reference_positions, rot_kind, s_gues
         return out
     o_fm, o_wh, o_rot, o_sc, o_vec, o_st, end = output_layout(nb, nw, 0)   # the offsets before ``end``
     fm = out[o_fm:o_wh].reshape((2, nb, 3))
-    if drive_bodies.shape[0] > 0:
-        s_ref, tangent = track_reference_kernel(out, o_wh, o_rot, nw)
-        drive_kernel(fm[0], velocity, drive_bodies, tangent, drive_gain_mass, np.interp(s_ref, speed_s, speed_v))
-    gf[:nv] = generalized_forces_kernel(fm[0], fm[1], rotation, q[:nv], rot_kind)
+    drive_and_generalized_forces(out, o_wh, o_rot, nw, fm, velocity, rotation, q[:nv], rot_kind, drive_bodies,
+                                 drive_gain_mass, speed_s, speed_v, gf[:nv])
     _rail_loads_kernel(out, o_wh, o_rot, o_vec, o_st, side, nominal_height, head_height, X[2::3], g_elem)
     for i in range(3 * nw):
         gf[nv + i] = g_elem[i] - g[i]
