@@ -10,7 +10,10 @@ reports
   numpy multiply of 8 numbers measured in the same process (the machine may be shared: the ratio corrects for
   its load);
 * the ratio of each case's solve and whole-run time to the baseline case (the first: the explicit RK44 at
-  2.5e-4 s, the former default) run in the same process.
+  2.5e-4 s, the former default) run in the same process;
+* one evaluation of Exudyn's right-hand side at each run's last state, by part: vtsim's force function, Exudyn's
+  connectors by type, the Python callback and the bodies with their loads (:mod:`vtsim.engine.diagnostics`; not
+  counted in the whole-run time).
 
 Before the timed runs a short warm-up run of each case loads (or, the first time, compiles and caches) the numba
 kernels, so that compile time is not counted; the warm-up time is printed.
@@ -64,11 +67,12 @@ def run_case(sc, duration, out_dir):
     from vtsim.simulation import save_results, simulate
 
     t0 = time.perf_counter()
-    res = simulate(sc, duration=duration)
+    res = simulate(sc, duration=duration, evaluation_cost=True)
     t1 = time.perf_counter()
     path, _ = save_results(res, os.path.join(out_dir, f"{sc.name}.h5"))
     t2 = time.perf_counter()
-    return res, t2 - t0, t2 - t1, path
+    measuring = res.metadata.get("evaluation_cost", {}).get("wall_time", 0.0)  # not part of a run
+    return res, t2 - t0 - measuring, t2 - t1, path
 
 
 def main(argv=None):
@@ -113,6 +117,23 @@ def main(argv=None):
               f"{m['element_wall_time'] / max(m['solve_wall_time'], 1e-12):7.0%} {per_eval * 1e6:8.0f} "
               f"{per_eval / base:7.0f} {ref[0] / solve:7.2f} {ref[1] / whole_rate:7.2f}   ({res.status})")
     print("solve x, whole x: how many times faster than the first case in this process")
+    print()
+    print("One evaluation of Exudyn's right-hand side at the run's last state, by part (hot caches, outside the run;")
+    print("vtsim.engine.diagnostics): us and share of the whole")
+    print(f"{'case':12s} {'coords':>6s} {'whole us':>9s} {'force fn':>15s} {'connectors':>15s} {'callback':>15s} "
+          f"{'bodies+loads':>15s}  connectors by type")
+    for case, res, *_ in rows:
+        c = res.metadata.get("evaluation_cost")
+        if c is None:
+            print(f"{case:12s} (not measured: {res.status})")
+            continue
+        total = c["total"]
+        conn = sum(c["connectors"].values())
+        cell = lambda v: f"{v * 1e6:7.1f} ({v / total:4.0%})"  # noqa: E731
+        kinds = ", ".join(f"{c['counts'][k]} {k.replace('Connector', '')} {v * 1e6:.1f}"
+                          for k, v in c["connectors"].items())
+        print(f"{case:12s} {c['counts']['coordinates']:6d} {total * 1e6:9.1f} {cell(c['force_function']):>15s} "
+              f"{cell(conn):>15s} {cell(c['callback']):>15s} {cell(c['bodies_and_loads']):>15s}  {kinds}")
 
 
 if __name__ == "__main__":

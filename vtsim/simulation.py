@@ -344,7 +344,8 @@ def _track_window(coupling) -> dict | None:
             "shift_distance": coupling.shift_distance, "shifts": coupling.shifts, "description": st.describe()}
 
 
-def simulate(scenario, *, duration: float | None = None, progress: bool = False, limits=None, window=None):
+def simulate(scenario, *, duration: float | None = None, progress: bool = False, limits=None, window=None,
+             evaluation_cost: bool = False):
     """Run a scenario and return its :class:`~vtsim.results.Results`.
 
     Parameters
@@ -359,6 +360,10 @@ def simulate(scenario, *, duration: float | None = None, progress: bool = False,
     limits : vtsim.engine.model.FailureLimits, optional
     window : vtsim.engine.assemble.TrackWindow, optional
         Size of the modelled window of a flexible track (default: ``TrackWindow()``).
+    evaluation_cost : bool
+        After the run, time one evaluation of Exudyn's right-hand side at the last state, by part (vtsim's force
+        function, each connector type, the callback, the bodies and loads), into ``metadata["evaluation_cost"]``
+        (s; :func:`vtsim.engine.diagnostics.right_hand_side_cost`; rigid track only, a few seconds).
 
     Returns
     -------
@@ -405,7 +410,7 @@ def simulate(scenario, *, duration: float | None = None, progress: bool = False,
                             irregularity=irregularity, start_s=start_s, nominal_half_spacing=pair.wheel_half_spacing,
                             speed_reference=speed_ref, torques=torques, limits=limits, progress=bar,
                             patches=patches, track=scenario.track, window=window, traction=traction,
-                            energy=scenario.output.energy)
+                            energy=scenario.output.energy, evaluation_cost=evaluation_cost)
     from importlib.metadata import version
 
     metadata = {
@@ -432,6 +437,7 @@ def simulate(scenario, *, duration: float | None = None, progress: bool = False,
         "speed_initial": v0,
         "start_s": start_s,
         "static_wheel_load": outcome.static_wheel_load.tolist(),
+        **({"evaluation_cost": outcome.evaluation_cost} if outcome.evaluation_cost is not None else {}),
         "parameters": {"vehicle": _plain(scenario.vehicle), "track": _plain(scenario.track),
                        "layout": _plain(scenario.layout), "settings": _plain(scenario.settings)},
         "versions": {"vtsim": __version__, "exudyn": version("exudyn"), "numpy": np.__version__,

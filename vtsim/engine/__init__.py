@@ -30,13 +30,26 @@ class Outcome:
     evaluations: int
     static_wheel_load: np.ndarray
     assembly: Assembly
+    #: cost of one evaluation of Exudyn's right-hand side by part, where asked
+    #: (:func:`vtsim.engine.diagnostics.right_hand_side_cost`)
+    evaluation_cost: dict | None = None
 
 
-def build_and_run(topology, layout, table, contact_model, speed, *, duration, solver=None, progress=None, **kw):
-    """Assemble (see :func:`vtsim.engine.assemble.assemble` for the keywords) and integrate for ``duration`` s."""
+def build_and_run(topology, layout, table, contact_model, speed, *, duration, solver=None, progress=None,
+                  evaluation_cost: bool = False, **kw):
+    """Assemble (see :func:`vtsim.engine.assemble.assemble` for the keywords) and integrate for ``duration`` s;
+    with ``evaluation_cost`` (rigid track), time one evaluation by part at the last state
+    (:func:`vtsim.engine.diagnostics.right_hand_side_cost`) unless the run diverged."""
     solver = solver or SolverSettings()
     asm = assemble(topology, layout, table, contact_model, speed, solver=solver, duration=duration, **kw)
+    if evaluation_cost and asm.model.track is not None:  # said before the run, not after it
+        raise ValueError("evaluation_cost: measured on rigid track only (this run is on flexible track)")
     status, message = asm.model.run(duration, solver, progress=progress)
+    cost = None
+    if evaluation_cost and status != "diverged":
+        from vtsim.engine.diagnostics import right_hand_side_cost
+
+        cost = right_hand_side_cost(asm.model)
     time, channels, units, labels, patches = asm.recorder.channels(asm.slot_labels)
     _track_channels(asm.model, len(time), channels, units)
     if asm.model.loads.traction is not None:
@@ -44,7 +57,7 @@ def build_and_run(topology, layout, table, contact_model, speed, *, duration, so
     if asm.model.energy is not None:
         asm.model.energy.channels(len(time), channels, units)
     return Outcome(time, channels, units, labels, patches, status, message, asm.model.wall_time,
-                   asm.model.element_time, asm.model.evaluations, asm.statics.wheel_load, asm)
+                   asm.model.element_time, asm.model.evaluations, asm.statics.wheel_load, asm, cost)
 
 
 def _unit(name: str) -> str:

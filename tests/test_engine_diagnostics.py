@@ -1,0 +1,65 @@
+"""The cost of an evaluation by part: measured without changing the model it measures.
+
+The single wheelset of tests/test_engine_wheelset.py runs for 0.05 s; its last state is then measured, and
+everything the next evaluation depends on must be as it was: Exudyn's state and time (which Exudyn's solver
+initialisation resets to the initial conditions), the connectors and the force function switched back on, the
+element's last results and the counts. The main job's metadata carries the measurement.
+"""
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from test_engine_run_status import _run
+from vtsim.engine.diagnostics import right_hand_side_cost
+
+EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
+
+
+def test_measuring_an_evaluation_leaves_the_model_as_it_was():
+    outcome = _run(method="generalized_alpha", step=1e-3, duration=0.05)
+    model = outcome.assembly.model
+    mbs = model.mbs
+    q, q_t = (v.copy() for v in model._coordinates())
+    t = mbs.systemData.GetTime()
+    assert t > 0.04 and np.abs(q).max() > 0.1          # moved away from the initial conditions
+    last = {k: np.array(v, copy=True) for k, v in model.element.last.items()
+            if isinstance(v, np.ndarray)}
+    guess = model.element._s_guess.copy()
+    counts = (model.evaluations, model.jacobians, model.element_time)
+    cost = right_hand_side_cost(model, repeat=20, rounds=2)
+    q1, q_t1 = model._coordinates()
+    assert np.array_equal(q1, q) and np.array_equal(q_t1, q_t)
+    assert mbs.systemData.GetTime() == t
+    assert np.array_equal(model.element._s_guess, guess)
+    for k, v in last.items():
+        assert np.array_equal(np.asarray(model.element.last[k]), v), k
+    assert (model.evaluations, model.jacobians, model.element_time) == counts
+    assert mbs.GetObject(model._ode2)["forceUserFunction"] != 0
+    for i in range(mbs.systemData.NumberOfObjects()):
+        obj = mbs.GetObject(i)
+        if obj["objectType"].startswith("Connector"):
+            assert obj["activeConnector"]
+    assert cost["total"] > 0 and cost["counts"]["coordinates"] == model._n_object
+    assert cost["force_function"] + cost["callback"] + cost["bodies_and_loads"] + sum(cost["connectors"].values()) \
+        <= cost["total"] * (1 + 1e-12)
+
+
+def test_the_main_job_reports_its_evaluation_cost():
+    from vtsim.simulation import simulate
+
+    res = simulate(EXAMPLES / "metro_curve_R400.toml", duration="0.05 s", evaluation_cost=True)
+    cost = res.metadata["evaluation_cost"]
+    # the metro car of vehicles/metro_b.toml: 4 wheelsets on 8 primary springs (per axlebox), 2 bogies on 4
+    # secondary springs (per bogie side); 7 bodies
+    assert cost["counts"]["ConnectorRigidBodySpringDamper"] == 12
+    assert cost["counts"]["coordinates"] == 6 * 7
+    assert cost["connectors"]["ConnectorRigidBodySpringDamper"] >= 0.0
+    assert cost["force_function"] > 0.0
+
+
+def test_evaluation_cost_on_flexible_track_is_refused_before_the_run():
+    from vtsim.simulation import simulate
+
+    with pytest.raises(ValueError, match="rigid track only"):
+        simulate(EXAMPLES / "metro_curve_R400_slab.toml", duration="0.01 s", evaluation_cost=True)
