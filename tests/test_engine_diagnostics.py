@@ -1,23 +1,38 @@
 """The cost of an evaluation by part: measured without changing the model it measures.
 
-The single wheelset of tests/test_engine_wheelset.py runs for 0.05 s; its last state is then measured, and
-everything the next evaluation depends on must be as it was: Exudyn's state and time (which Exudyn's solver
-initialisation resets to the initial conditions), the connectors and the force function switched back on, the
-element's last results and the counts. The main job's metadata carries the measurement.
+The rigid bogie of tests/test_engine_bogie.py (two coned wheelsets on four primary springs, Kalker's linear creep)
+runs for 0.05 s; its last state is then measured, and everything the next evaluation depends on must be as it was:
+Exudyn's state and time (which Exudyn's solver initialisation resets to the initial conditions), the connectors
+and the force function switched back on, the element's last results and the counts. The main job's metadata
+carries the measurement.
 """
 from pathlib import Path
 
 import numpy as np
 import pytest
 
-from test_engine_run_status import _run
+from engine_support import conical_wheel_table
+from test_engine_bogie import B0, MATERIAL, R0, rigid_bogie
+from vtsim.contact import ContactModel
+from vtsim.engine import SolverSettings, build_and_run
 from vtsim.engine.diagnostics import right_hand_side_cost
+from vtsim.track import Layout
 
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
 
 
+def _bogie_run():
+    topology, _ = rigid_bogie()
+    layout = Layout([{"kind": "tangent", "length": 100.0}], extrapolate=True)
+    return build_and_run(topology, layout, conical_wheel_table(R0, 0.1, B0),
+                         ContactModel("hertz", "kalker_linear", MATERIAL, friction=0.3), 10.0, duration=0.05,
+                         solver=SolverSettings(method="generalized_alpha", step=1e-3, output_step=1e-3),
+                         nominal_half_spacing=B0)
+
+
 def test_measuring_an_evaluation_leaves_the_model_as_it_was():
-    outcome = _run(method="generalized_alpha", step=1e-3, duration=0.05)
+    outcome = _bogie_run()
+    assert outcome.status == "completed", outcome.message
     model = outcome.assembly.model
     mbs = model.mbs
     q, q_t = (v.copy() for v in model._coordinates())
@@ -40,7 +55,8 @@ def test_measuring_an_evaluation_leaves_the_model_as_it_was():
         obj = mbs.GetObject(i)
         if obj["objectType"].startswith("Connector"):
             assert obj["activeConnector"]
-    assert cost["total"] > 0 and cost["counts"]["coordinates"] == model._n_object
+    assert cost["counts"]["ConnectorRigidBodySpringDamper"] == 4 and cost["counts"]["coordinates"] == 18
+    assert cost["total"] > 0
     assert cost["force_function"] + cost["callback"] + cost["bodies_and_loads"] + sum(cost["connectors"].values()) \
         <= cost["total"] * (1 + 1e-12)
 

@@ -97,9 +97,9 @@ def right_hand_side_cost(model, repeat: int = 500, rounds: int = 5) -> dict:
                 continue
             for i in items:
                 mbs.SetObjectParameter(i, "activeConnector", False)
-            now = _best_time(solver, mbs, repeat, rounds)
-            connectors[kind] = max(left - now, 0.0)
-            left = now
+            without = _best_time(solver, mbs, repeat, rounds)
+            connectors[kind] = max(left - without, 0.0)
+            left = without
         mbs.SetObjectParameter(generic, "forceUserFunction", 0)
         bare = _best_time(solver, mbs, repeat, rounds)
     finally:
