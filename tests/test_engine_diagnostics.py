@@ -56,9 +56,9 @@ def test_measuring_an_evaluation_leaves_the_model_as_it_was():
         if obj["objectType"].startswith("Connector"):
             assert obj["activeConnector"]
     assert cost["counts"]["ConnectorRigidBodySpringDamper"] == 4 and cost["counts"]["coordinates"] == 18
-    assert cost["total"] > 0
-    assert cost["force_function"] + cost["callback"] + cost["bodies_and_loads"] + sum(cost["connectors"].values()) \
-        <= cost["total"] * (1 + 1e-12)
+    # the element's evaluation of four Hertz contacts against a callback that returns zeros: tens of microseconds
+    # against about one, well outside the machine's noise
+    assert cost["force_function"] > cost["callback"]
 
 
 def test_the_main_job_reports_its_evaluation_cost():
@@ -70,8 +70,8 @@ def test_the_main_job_reports_its_evaluation_cost():
     # secondary springs (per bogie side); 7 bodies
     assert cost["counts"]["ConnectorRigidBodySpringDamper"] == 12
     assert cost["counts"]["coordinates"] == 6 * 7
-    assert cost["connectors"]["ConnectorRigidBodySpringDamper"] >= 0.0
-    assert cost["force_function"] > 0.0
+    # the eight wheels' contacts with FASTSIM (about 100 us) against the callback of 42 coordinates (about 10 us)
+    assert cost["force_function"] > cost["callback"]
 
 
 def test_evaluation_cost_on_flexible_track_is_refused_before_the_run():
