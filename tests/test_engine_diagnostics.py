@@ -1,11 +1,13 @@
 """The cost of an evaluation by part: measured without changing the model it measures.
 
-The rigid bogie of tests/test_engine_bogie.py (two coned wheelsets on four primary springs, Kalker's linear creep)
-runs for 0.05 s; its last state is then measured, and everything the next evaluation depends on must be as it was:
+The rigid bogie of tests/test_engine_bogie.py (two coned wheelsets on four primary springs, Kalker's linear creep),
+with a roll stiffness added to each spring so that Exudyn carries four connectors (the translations are in the
+force function, vtsim.engine.suspension), runs for 0.05 s; its last state is then measured, and everything the next evaluation depends on must be as it was:
 Exudyn's state and time (which Exudyn's solver initialisation resets to the initial conditions), the connectors
 and the force function switched back on, the element's last results and the counts. The main job's metadata
 carries the measurement.
 """
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -23,6 +25,9 @@ EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
 
 def _bogie_run():
     topology, _ = rigid_bogie()
+    # a roll stiffness and damping on each primary spring: rotational components, which stay Exudyn connectors
+    topology.connections[:] = [replace(c, stiffness=c.stiffness[:3] + (1e5, 0.0, 0.0),
+                                       damping=c.damping[:3] + (1e2, 0.0, 0.0)) for c in topology.connections]
     layout = Layout([{"kind": "tangent", "length": 100.0}], extrapolate=True)
     return build_and_run(topology, layout, conical_wheel_table(R0, 0.1, B0),
                          ContactModel("hertz", "kalker_linear", MATERIAL, friction=0.3), 10.0, duration=0.05,
@@ -67,8 +72,9 @@ def test_the_main_job_reports_its_evaluation_cost():
     res = simulate(EXAMPLES / "metro_curve_R400.toml", duration="0.05 s", evaluation_cost=True)
     cost = res.metadata["evaluation_cost"]
     # the metro car of vehicles/metro_b.toml: 4 wheelsets on 8 primary springs (per axlebox), 2 bogies on 4
-    # secondary springs (per bogie side); 7 bodies
-    assert cost["counts"]["ConnectorRigidBodySpringDamper"] == 12
+    # secondary springs (per bogie side), all of them translational, so in the force function and none an Exudyn
+    # connector; 7 bodies
+    assert cost["counts"]["ConnectorRigidBodySpringDamper"] == 0 and cost["connectors"] == {}
     assert cost["counts"]["coordinates"] == 6 * 7
     # the eight wheels' contacts with FASTSIM (about 100 us) against the callback of 42 coordinates (about 10 us)
     assert cost["force_function"] > cost["callback"]

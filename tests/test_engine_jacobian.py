@@ -11,11 +11,17 @@ import pytest
 
 from engine_support import (coordinate_step, metro_car_assembly,  # noqa: F401  (the module sets up the test path)
                             metro_car_at_rest_state)
+from vtsim.engine.suspension import LinearConnections
 
 
 @pytest.fixture(scope="module")
 def perturbed_car():
     asm, _, _ = metro_car_assembly(start_s=10.0)
+    # the wheel-rail part alone: without the suspension's springs and dampers in the force function (their own
+    # Jacobian is checked in tests/test_engine_suspension.py)
+    model = asm.model
+    model.linear = LinearConnections(model.topology, [], np.zeros((0, 3)), np.zeros((0, 3)), np.zeros((0, 3)), [],
+                                     model.reference_positions, model.origin)
     q, qt = (np.array(v) for v in asm.model.current_state())
     rng = np.random.default_rng(1)
     wheelsets = [b for b, body in enumerate(asm.model.topology.bodies) if body.kind == "wheelset"]

@@ -18,7 +18,9 @@ Channels (J or W, one column):
   principal inertias of the bodies) plus the rotors' ``J_m theta_m'^2 / 2``;
 * ``energy.gravity``: ``sum m g z``;
 * ``energy.suspension_elastic``: ``(d - d0)^T K (d - d0) / 2`` over the linear connections (``d`` their local
-  displacement and rotation, ``d0`` the offset that makes them carry their static force);
+  displacement and rotation, ``d0`` the offset that makes them carry their static force): the translational
+  springs of the force function (:meth:`vtsim.engine.suspension.LinearConnections.energy`) and the rotational
+  components of Exudyn's connectors;
 * ``energy.coupling_elastic``: the drive couplings' ``k delta^2 / 2``;
 * ``power.drive``: motor air-gap power ``T_m theta_m'`` (drives with a drivetrain) and ``T omega_rel`` of the
   torques put on wheelsets directly (spin rate relative to the bogie); ``power.brake``: the friction brakes' ``T
@@ -80,7 +82,7 @@ class EnergyMeter:
         kinetic = 0.5 * float(np.sum(self.mass * np.sum(velocity ** 2, axis=1))
                               + np.sum(self.inertia * body_omega ** 2))
         gravity = float(GRAVITY * np.sum(self.mass * position[:, 2]))
-        elastic = damping = 0.0
+        elastic, damping = model.linear.energy(position, rotation, velocity, omega)
         for obj, k, d, offset, kind in model._connectors:
             disp, vel = model.connector_motion(obj, kind)
             disp = disp - offset

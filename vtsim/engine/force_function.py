@@ -3,8 +3,8 @@
 Exudyn calls the force function of the vehicle object at every evaluation (two to five a step). Its Python path
 (:meth:`vtsim.engine.model.VehicleModel.generalized_forces`) calls a chain of compiled kernels: the body states
 from Exudyn's coordinates, the wheels' track positions and the rail offsets of the track irregularity, the
-wheel–rail element, the nonlinear suspension parts, the speed-holding drive and Exudyn's generalised forces, with
-numpy and Python between them: about a fifth of an evaluation of the metro car on rigid track and some 60 % on
+wheel–rail element, the suspension's translational springs and dampers and nonlinear parts, the speed-holding
+drive and Exudyn's generalised forces, with numpy and Python between them: about a fifth of an evaluation of the metro car on rigid track and some 60 % on
 flexible track, measured in a loop at one state. Here the same kernels are called in the same order from one
 kernel, so the forces are the same to the last bit (``tests/test_engine_force_function.py``) and the Python
 between them is gone. On flexible track the same is done by
@@ -12,8 +12,7 @@ between them is gone. On flexible track the same is done by
 
 It applies where every load of the run has a compiled form: a reference speed that is a
 :class:`vtsim.engine.model.SpeedTable` (or none), no torques or traction control, no motor rotors, no energy
-output, irregularity defects of finite extent (tabulated) and, on flexible track, neither irregularity nor
-nonlinear parts. Otherwise the Python path runs, as it does for the first evaluation (the element's arc-length
+output, irregularity defects of finite extent (tabulated) and, on flexible track, no irregularity. Otherwise the Python path runs, as it does for the first evaluation (the element's arc-length
 guess comes from it).
 """
 from __future__ import annotations
@@ -39,9 +38,9 @@ def vehicle_forces_kernel(q, q_t, reference_positions, rot_kind, s_guess, cf, ci
     positions (:func:`project_kernel`) and the irregularity's rail offsets there
     (:func:`vtsim.track.rail_tables.rail_offsets_kernel` on the tables ``grid_x`` ... ``def_c`` of
     :meth:`vtsim.track.irregularity.TrackIrregularity.rail_offsets`, wheels' ``side``); the element
-    (:func:`element_kernel`, constants ``cf``, ``ci``, work buffers); with ``has_nl`` the nonlinear suspension
-    parts (:func:`vtsim.engine.nonlinear.nonlinear_kernel` on the arrays ``conn_i`` ... ``kin`` of
-    :class:`vtsim.engine.nonlinear.NonlinearConnections`); the speed-holding drive and the generalised forces
+    (:func:`element_kernel`, constants ``cf``, ``ci``, work buffers); with ``has_nl`` the suspension's
+    translational springs and dampers and its nonlinear parts (:func:`vtsim.engine.nonlinear.nonlinear_kernel` on
+    the arrays ``conn_i`` ... ``kin`` of the model's ``suspension``, :func:`vtsim.engine.suspension.merged`); the speed-holding drive and the generalised forces
     (:func:`vtsim.engine.fast_element.drive_and_generalized_forces`, the reference speed interpolated in
     ``speed_s`` (m), ``speed_v`` (m/s); none without ``drive_bodies``).
 
@@ -85,14 +84,14 @@ _NO_IRREGULARITY = (np.zeros(0), np.zeros((0, 4, 8)), np.array([0.0, 0.0, 1.0, 0
 def one_call_inputs(model):
     """The arguments of the one-call force function after the element's (drive, irregularity, nonlinear parts) for
     ``model`` (a :class:`vtsim.engine.model.VehicleModel`), or None where a load of its run needs the Python
-    path (module docstring). On flexible track only the drive's four are used."""
+    path (module docstring). On flexible track the drive's four and the suspension's nine are used."""
     from vtsim.engine.model import SpeedTable
 
     loads, el = model.loads, model.element
     if (model.rotors is not None or loads.torques or loads.traction is not None
             or (el.rail_motion is not None and el.rail_motion is not model.track)):
         return None
-    if model.track is not None and (el.irregularity is not None or model.nonlinear is not None):
+    if model.track is not None and el.irregularity is not None:
         return None
     ref = loads.speed_reference
     if ref is None or not len(model._drive_index):
@@ -111,12 +110,12 @@ def one_call_inputs(model):
         if unbounded:
             return None                 # defects without a finite extent are evaluated in closed form, in Python
         irregularity = (True, np.asarray(el.wheels.side, dtype=float)) + tuple(tables)
-    nl = model.nonlinear
+    nl = model.suspension
     if nl is not None and nl.count > 0:
         rot0, kin = nl._work
         nonlinear = (True, nl._conn_i, nl._conn_f, nl._part_i, nl._part_f, nl._tab_x, nl._tab_y, rot0, kin)
     else:
-        nonlinear = (False, np.zeros((0, 2), dtype=np.int64), np.zeros((0, 3, 3)), np.zeros((0, 5), dtype=np.int64),
+        nonlinear = (False, np.zeros((0, 3), dtype=np.int64), np.zeros((0, 3, 3)), np.zeros((0, 5), dtype=np.int64),
                      np.zeros((0, 2)), np.zeros(0), np.zeros(0), np.zeros((0, 3, 3)), np.zeros((0, 4, 3)))
     return drive + irregularity + nonlinear
 

@@ -2,14 +2,16 @@
 
 The only module of vtsim that imports exudyn. It builds a fresh Exudyn system for every run:
 
-* one rigid body per :class:`vtsim.vehicle.topology.BodySpec` (Lie-group rotation-vector node, the type Exudyn's
-  explicit integrators accept; reference rotation the identity, so the node's rotation coordinates are the
-  rotation vector of the body);
-* one ``ObjectConnectorRigidBodySpringDamper`` per connection, with diagonal stiffness and damping in the axes of
-  ``body0`` and an offset that makes it carry its static force at the initial state (equilibrium, not a transient);
+* one rigid body per :class:`vtsim.vehicle.topology.BodySpec` (a Lie-group rotation-vector node for the bodies
+  that spin, wheelsets and wheels, Tait-Bryan angles x-y-z for the others; reference rotation the identity);
+* one ``ObjectConnectorRigidBodySpringDamper`` for the rotational components of a connection that has them, with
+  diagonal stiffness and damping in the axes of ``body0`` and an offset that makes it carry its static moment at
+  the initial state (equilibrium, not a transient); the translational springs and dampers of every connection are
+  in the force function (:mod:`vtsim.engine.suspension`);
 * one ``ObjectGenericODE2`` over all body nodes, zero mass matrix, whose Python force function returns, in one
-  vectorised evaluation, the wheel–rail forces (:class:`vtsim.engine.wheel_rail.WheelRailElement`), the nonlinear
-  parts of the suspension (bump stops, piecewise-linear characteristics, damper blow-off), traction/braking torques
+  vectorised evaluation, the wheel–rail forces (:class:`vtsim.engine.wheel_rail.WheelRailElement`), the
+  suspension's translational springs and dampers and its nonlinear parts (bump stops, piecewise-linear
+  characteristics, damper blow-off), traction/braking torques
   and the speed-holding drive. Of the ways to feed Python forces to Exudyn this was the fastest measured (one
   call per evaluation for all wheels instead of one user-function object per wheel).
 
@@ -38,6 +40,19 @@ from vtsim.params.schemas_scenario import DEFAULT_NEWTON_TOLERANCE, DEFAULT_SPEC
 from vtsim.vehicle.statics import GRAVITY
 from vtsim.vehicle.topology import SPINNING_KINDS
 
+
+
+def _check_wheel_bearing(k, dmp, static_force):
+    """A wheel bearing needs isotropic translations and equal roll and yaw (stiffness ``k``, damping ``dmp``, 6
+    components each), and no static roll or yaw moment (``static_force``, 6 components): its intrinsic rotational
+    connector would turn such a preload with the spin (:meth:`VehicleModel._add_wheel_bearing`)."""
+    if not (np.ptp(k[:3]) == 0.0 and np.ptp(dmp[:3]) == 0.0 and k[3] == k[5] and dmp[3] == dmp[5]):
+        raise ValueError("a wheel bearing needs isotropic translational stiffness and damping and equal roll "
+                         f"and yaw ones (got stiffness {k}, damping {dmp})")
+    preload = np.divide(np.asarray(static_force, dtype=float)[3:], k[3:], out=np.zeros(3), where=k[3:] > 0)
+    if np.max(np.abs(preload)) > 1e-9:
+        raise ValueError(f"a wheel bearing with a static roll or yaw preload (offset {preload} rad) cannot be "
+                         "built: its intrinsic rotational connector would turn the preload with the spin")
 
 
 @dataclass
@@ -251,16 +266,28 @@ class VehicleModel:
             self.nodes.append(d["nodeNumber"])
             self.objects.append(d["bodyNumber"])
         ground = None
-        #: (object, stiffness, damping, offset, kind) of each linear connection, for the energy: kind "rigid" (a
-        #: RigidBodySpringDamper, 6 components) or "cartesian" (a CartesianSpringDamper, 3 translations)
+        #: (object, stiffness, damping, offset, kind) of each Exudyn connector, for the energy: kind "rigid" (a
+        #: RigidBodySpringDamper, the rotational components of a connection; its translational ones are zero)
         self._connectors = []
         index = {b.name: i for i, b in enumerate(topology.bodies)}
+        # the translational springs and dampers of all connections, in the force function (vtsim.engine.suspension)
+        lin_items, lin_k, lin_d, lin_f, lin_global = [], [], [], [], []
         for n, c in enumerate(topology.connections):
             i1 = index[c.body1]
             k = np.asarray(c.stiffness, dtype=float)
             dmp = np.asarray(c.damping, dtype=float)
             if nonlinear is not None:
                 k, dmp = nonlinear.linear_part(n, k, dmp)
+            if np.any(k[:3] > 0.0) or np.any(dmp[:3] > 0.0):
+                lin_items.append(n)
+                lin_k.append(k[:3])
+                lin_d.append(dmp[:3])
+                lin_f.append(np.asarray(statics.connection_force[n][:3], dtype=float))
+                lin_global.append(c.kind == "wheel_bearing")
+            if c.kind == "wheel_bearing":
+                _check_wheel_bearing(k, dmp, statics.connection_force[n])
+            if not (np.any(k[3:] > 0.0) or np.any(dmp[3:] > 0.0)):
+                continue  # no rotational part: nothing for Exudyn
             p = np.asarray(c.position, dtype=float) + self.origin
             local1 = p - self.reference_positions[i1]
             if topology.bodies[i1].kind in SPINNING_KINDS:
@@ -274,20 +301,27 @@ class VehicleModel:
             else:
                 i0 = index[c.body0]
                 body0, local0 = self.objects[i0], p - self.reference_positions[i0]
-            # Force on body1 is -K (delta - offset), delta the displacement of the marker on body1 relative to the
-            # one on body0 (body0 axes = vehicle axes at t = 0): offset = delta(0) + F_static / K, component by
-            # component, makes the connection carry its static force at the initial state.
-            delta0 = np.zeros(6)
-            delta0[:3] = (self.reference_positions[i1] + local1) - p
-            offset = delta0 + np.divide(statics.connection_force[n], k, out=np.zeros(6), where=k > 0)
+            # Moment on body1 is -K (theta - offset), theta the Tait-Bryan angles of body1 relative to body0 (body0
+            # axes = vehicle axes at t = 0, where theta = 0): offset = M_static / K, component by component, makes
+            # the connection carry its static moment at the initial state.
+            k_rot = np.concatenate([np.zeros(3), k[3:]])
+            d_rot = np.concatenate([np.zeros(3), dmp[3:]])
+            offset = np.concatenate([np.zeros(3), np.divide(statics.connection_force[n][3:], k[3:],
+                                                            out=np.zeros(3), where=k[3:] > 0)])
             if c.kind == "wheel_bearing":
-                self._add_wheel_bearing(body0, local0, self.objects[i1], local1, k, dmp, offset)
+                self._add_wheel_bearing(body0, local0, self.objects[i1], local1, k_rot, d_rot)
                 continue
             con = mbs.CreateRigidBodySpringDamper(itemNumbers=[body0, self.objects[i1]], localPosition0=list(local0),
-                                                  localPosition1=list(local1), stiffness=np.diag(k),
-                                                  damping=np.diag(dmp), offset=list(offset),
+                                                  localPosition1=list(local1), stiffness=np.diag(k_rot),
+                                                  damping=np.diag(d_rot), offset=list(offset),
                                                   useIntrinsicFormulation=False, show=False)
-            self._connectors.append((con, k, dmp, offset, "rigid"))
+            self._connectors.append((con, k_rot, d_rot, offset, "rigid"))
+        from vtsim.engine.suspension import LinearConnections
+
+        #: the translational springs and dampers (vtsim.engine.suspension.LinearConnections)
+        self.linear = LinearConnections(topology, lin_items, np.reshape(lin_k, (-1, 3)), np.reshape(lin_d, (-1, 3)),
+                                        np.reshape(lin_f, (-1, 3)), np.array(lin_global, dtype=bool),
+                                        self.reference_positions, self.origin)
         coupled_nodes = []
         if track is not None:
             coupled_nodes = self._add_track(track)
@@ -384,11 +418,22 @@ class VehicleModel:
         return fast_element.state_kernel(np.ascontiguousarray(q, dtype=float), np.ascontiguousarray(q_t, dtype=float),
                                          self.reference_positions, self.rotation_kinds)
 
+    @property
+    def suspension(self):
+        """The suspension's parts the force function evaluates in one compiled call: the translational springs and
+        dampers and the nonlinear parts (:func:`vtsim.engine.suspension.merged`), or None without any."""
+        from vtsim.engine.suspension import merged
+
+        key = (id(self.linear), id(self.nonlinear))
+        if getattr(self, "_suspension_key", None) != key:
+            self._suspension, self._suspension_key = merged(self.linear, self.nonlinear), key
+        return self._suspension
+
     def _loads_key(self):
         """What the one-call force function's inputs are taken from (a change makes them be taken again)."""
         loads, el = self.loads, self.element
         return (id(loads.speed_reference), loads.drive_gain, loads.total_mass, len(loads.torques),
-                id(loads.traction), id(self.nonlinear), id(el.irregularity), id(el.rail_motion), id(self.rotors))
+                id(loads.traction), id(self.linear), id(self.nonlinear), id(el.irregularity), id(el.rail_motion), id(self.rotors))
 
     def generalized_forces(self, t, q, q_t, distributions=False):
         """Generalised forces of the GenericODE2 object: global force and, per node, the body-frame torque
@@ -408,7 +453,7 @@ class VehicleModel:
             else:
                 done = self.track.vehicle_forces(t, self._evaluated[1], self._evaluated[2], self.element.fast,
                                                  self.reference_positions, self.rotation_kinds, self._one_call[:4],
-                                                 self._gf)
+                                                 self._one_call[12:], self._gf)
             self.element_time += _time.perf_counter() - t0
             if done:
                 return self._gf.copy()
@@ -437,11 +482,20 @@ class VehicleModel:
         meter = self.energy
         if meter is not None:
             meter.keep("contact", force, moment)
-        if self.nonlinear is not None:
-            f2, m2 = self.nonlinear.evaluate(position, rotation, velocity, omega)
-            force += f2
-            moment += m2
-            if meter is not None:
+        if meter is None:
+            if self.suspension is not None:  # linear and nonlinear parts in one call, as the one-call path does
+                f2, m2 = self.suspension.evaluate(position, rotation, velocity, omega)
+                force += f2
+                moment += m2
+        else:  # the energy keeps the nonlinear parts' power apart (the linear ones have their energy terms)
+            if self.linear.count:
+                f2, m2 = self.linear.evaluate(position, rotation, velocity, omega)
+                force += f2
+                moment += m2
+            if self.nonlinear is not None:
+                f2, m2 = self.nonlinear.evaluate(position, rotation, velocity, omega)
+                force += f2
+                moment += m2
                 meter.keep("nonlinear", f2, m2)
         if meter is not None:
             before = force.copy()
@@ -492,17 +546,14 @@ class VehicleModel:
             control.drive_state = state
 
     def connector_motion(self, obj, kind="rigid"):
-        """Displacement (and rotation) and velocity (and angular velocity) of a linear connection, as its stiffness
-        and damping act: 6 components each in its body0 axes for a ``"rigid"`` one, the 3 translations in global
-        axes for a ``"cartesian"`` one."""
+        """Displacement and rotation, velocity and angular velocity of an Exudyn connector of the suspension, as its
+        stiffness and damping act: 6 components each in its body0 axes (``kind`` ``"rigid"``, the only one)."""
         out, var = self.mbs.GetObjectOutput, exu.OutputVariableType
-        if kind == "cartesian":
-            return np.asarray(out(obj, var.Displacement)), np.asarray(out(obj, var.Velocity))
         return (np.concatenate([out(obj, var.DisplacementLocal), out(obj, var.Rotation)]),
                 np.concatenate([out(obj, var.VelocityLocal), out(obj, var.AngularVelocityLocal)]))
 
-    def _add_wheel_bearing(self, body0, local0, wheel, local1, k, dmp, offset):
-        """The penalty bearing of an independent wheel, as two Exudyn connectors.
+    def _add_wheel_bearing(self, body0, local0, wheel, local1, k_rot, d_rot):
+        """The roll and yaw of the penalty bearing of an independent wheel, as an Exudyn connector.
 
         The wheel spins about its axle through any angle, so the bearing cannot measure its rotations by
         Tait-Bryan angles (they lock at a quarter turn about the middle axis). Exudyn's intrinsic formulation of
@@ -511,32 +562,18 @@ class VehicleModel:
         half turn each time the spin angle passes pi. An offset that carries the static bearing load (about 37 kN
         on a wheel of the loaded tram) then turns around the axle and jumps once a revolution; each jump kicked
         the wheel's mode on its bearing, and on straight smooth track the tram's wheel loads grew until wheels
-        unloaded. Hence the translations are a CartesianSpringDamper in global axes (the
-        translational stiffness and damping are isotropic, so the axes they act in do not matter; the offset is
-        given in the vehicle's axes at the start, which are the global ones, and on canted track the tilt of the
-        static load moves the wheel's equilibrium on its bearing by microns), and only roll and yaw, isotropic
-        about the spin axis, go through the intrinsic RigidBodySpringDamper, without offset (a wheel bearing
-        carries no static roll or yaw moment that needs a preload: its wheel's contact lies under its centre).
+        unloaded. Hence the bearing's translations are springs and dampers in global axes in the force function
+        (vtsim.engine.suspension: the translational stiffness and damping are isotropic, so the axes they act in
+        do not matter; the static load is given in the vehicle's axes at the start, which are the global ones, and
+        on canted track the tilt of the static load moves the wheel's equilibrium on its bearing by microns), and
+        only roll and yaw, isotropic about the spin axis, go through the intrinsic RigidBodySpringDamper, without
+        offset (a wheel bearing carries no static roll or yaw moment that needs a preload: its wheel's contact
+        lies under its centre; :func:`_check_wheel_bearing`).
         """
-        mbs = self.mbs
-        if not (np.ptp(k[:3]) == 0.0 and np.ptp(dmp[:3]) == 0.0 and k[3] == k[5] and dmp[3] == dmp[5]):
-            raise ValueError("a wheel bearing needs isotropic translational stiffness and damping and equal roll "
-                             f"and yaw ones (got stiffness {k}, damping {dmp})")
-        if np.max(np.abs(offset[3:])) > 1e-9:
-            raise ValueError(f"a wheel bearing with a static roll or yaw preload (offset {offset[3:]} rad) cannot be "
-                             "built: its intrinsic rotational connector would turn the preload with the spin")
-        m0 = mbs.AddMarker(eii.MarkerBodyPosition(bodyNumber=body0, localPosition=list(local0)))
-        m1 = mbs.AddMarker(eii.MarkerBodyPosition(bodyNumber=wheel, localPosition=list(local1)))
-        cart = mbs.AddObject(eii.CartesianSpringDamper(markerNumbers=[m0, m1], stiffness=list(k[:3]),
-                                                        damping=list(dmp[:3]), offset=list(offset[:3]),
-                                                        visualization=eii.VCartesianSpringDamper(show=False)))
-        self._connectors.append((cart, k[:3], dmp[:3], np.asarray(offset[:3], dtype=float), "cartesian"))
-        k_rot = np.concatenate([np.zeros(3), k[3:]])
-        d_rot = np.concatenate([np.zeros(3), dmp[3:]])
-        rot = mbs.CreateRigidBodySpringDamper(itemNumbers=[body0, wheel], localPosition0=list(local0),
-                                              localPosition1=list(local1), stiffness=np.diag(k_rot),
-                                              damping=np.diag(d_rot), offset=[0.0] * 6,
-                                              useIntrinsicFormulation=True, show=False)
+        rot = self.mbs.CreateRigidBodySpringDamper(itemNumbers=[body0, wheel], localPosition0=list(local0),
+                                                   localPosition1=list(local1), stiffness=np.diag(k_rot),
+                                                   damping=np.diag(d_rot), offset=[0.0] * 6,
+                                                   useIntrinsicFormulation=True, show=False)
         self._connectors.append((rot, k_rot, d_rot, np.zeros(6), "rigid"))
 
     def track_reference(self):
@@ -559,8 +596,9 @@ class VehicleModel:
         ``Q`` are the generalised forces of :meth:`generalized_forces`; the wheel–rail part is that of
         :func:`vtsim.engine.fast_element.jacobian_kernel` (normal contact stiffness and damping, linear creep
         damping and the creep stiffness of the rolling wheels, from one compiled evaluation of the element at this
-        state). The suspension's linear parts are Exudyn connectors with their own Jacobians; the nonlinear parts
-        add their tangent stiffness and damping (:meth:`vtsim.engine.nonlinear.NonlinearConnections.jacobian`); the
+        state). The suspension's translational springs and dampers and its nonlinear parts add their stiffness and
+        damping (:meth:`vtsim.engine.nonlinear.NonlinearConnections.jacobian`; its rotational components are Exudyn
+        connectors with their own Jacobians); the
         speed-holding drive is left out of it (soft against the contact).
         """
         q = np.array(q, dtype=float)  # a copy: the track keeps its part
@@ -578,8 +616,9 @@ class VehicleModel:
         fast = el.fast
         jac = fast_element.jacobian_kernel(el.last._out, position, rotation, omega, fast.cf, fast.ci,
                                            float(f_q), float(f_v), jac)
-        if self.nonlinear is not None:
-            self.nonlinear.jacobian(position, rotation, velocity, omega, q, f_q, f_v, jac)
+        for parts in (self.linear, self.nonlinear):
+            if parts is not None and parts.count:
+                parts.jacobian(position, rotation, velocity, omega, q, f_q, f_v, jac)
         extra = None
         if self.rotors is not None:
             extra = self.rotors.jacobian_triplets(q, float(f_q), float(f_v), fast_element.increment_map,

@@ -1,6 +1,7 @@
 """Nonlinear parts of the suspension, evaluated for all elements at once in the force function.
 
-The linear part of every connection is an Exudyn ``RigidBodySpringDamper`` (no Python cost). What is not linear is
+The linear translational springs and dampers of every connection are parts of the same kind here (``SPRING``,
+``DAMPER``; :mod:`vtsim.engine.suspension`), the rotational components Exudyn connectors. What is not linear is
 computed here, for all the nonlinear parts of all connections in one compiled call (a connection may carry several:
 one of each kind per direction):
 
@@ -33,8 +34,30 @@ from vtsim.vehicle.topology import SPINNING_KINDS
 
 BLOW_OFF_RESIDUAL_SLOPE = 0.05
 
-# Kinds of the packed parts (column 0 of the integer rows).
-BUMP_STOP, CHARACTERISTIC, BLOW_OFF, DAMPER_TABLE = 0, 1, 2, 3
+# Kinds of the packed parts (column 0 of the integer rows). Those below BLOW_OFF act on the displacement, the others
+# on the velocity. SPRING and DAMPER are the linear springs and dampers (vtsim.engine.suspension).
+BUMP_STOP, CHARACTERISTIC, SPRING, BLOW_OFF, DAMPER_TABLE, DAMPER = 0, 1, 2, 3, 4, 5
+
+
+def attachments(topology, conns, reference_positions, origin):
+    """Bodies and attachment points of the connections ``conns`` (of ``topology``): ``b0`` (-1 for ground) and
+    ``b1``; ``r0`` the point in body0's axes from its centre (global for ground), ``r1`` in body1's (m; on a
+    spinning body on its spin axis, as an axlebox sits on the axle); ``u0`` the relative displacement of the two
+    points at the initial state (m, vehicle axes: non-zero where the axle point lies off the attachment point)."""
+    index = {b.name: i for i, b in enumerate(topology.bodies)}
+    m = len(conns)
+    origin = np.asarray(origin, dtype=float)
+    b0 = np.array([index[c.body0] if c.body0 is not None else -1 for c in conns], dtype=int)
+    b1 = np.array([index[c.body1] for c in conns], dtype=int)
+    p = np.array([c.position for c in conns], dtype=float).reshape(m, 3) + origin
+    ref = np.asarray(reference_positions, dtype=float)
+    r1 = p - ref[b1]
+    spinning = np.array([topology.bodies[i].kind in SPINNING_KINDS for i in b1], dtype=bool)
+    r1[spinning, 0] = 0.0
+    r1[spinning, 2] = 0.0
+    r0 = np.where(b0[:, None] >= 0, p - ref[np.maximum(b0, 0)], p)
+    u0 = (ref[b1] + r1) - p
+    return b0, b1, r0, r1, u0
 
 
 class NonlinearConnections:
@@ -52,26 +75,15 @@ class NonlinearConnections:
     """
 
     def __init__(self, topology, static_forces, reference_positions, origin):
-        index = {b.name: i for i, b in enumerate(topology.bodies)}
         self.items = [n for n, c in enumerate(topology.connections) if c.is_nonlinear]
         conns = [topology.connections[n] for n in self.items]
         m = len(conns)
         self.count = m
         #: kind of each body's rotation coordinates, as the model's nodes have them
         self.rotation_kinds = rotation_kinds(topology.bodies)
-        origin = np.asarray(origin, dtype=float)
-        self.b0 = np.array([index[c.body0] if c.body0 is not None else -1 for c in conns], dtype=int)
-        self.b1 = np.array([index[c.body1] for c in conns], dtype=int)
-        p = np.array([c.position for c in conns], dtype=float).reshape(m, 3) + origin
-        ref = np.asarray(reference_positions, dtype=float)
-        self.r1 = p - ref[self.b1]
-        # On a spinning body the attachment sits on the spin axis (as in the Exudyn element of the linear part).
-        spinning = np.array([topology.bodies[i].kind in SPINNING_KINDS for i in self.b1], dtype=bool)
-        self.r1[spinning, 0] = 0.0
-        self.r1[spinning, 2] = 0.0
-        self.r0 = np.where(self.b0[:, None] >= 0, p - ref[np.maximum(self.b0, 0)], p)
-        # Relative displacement at the initial state (non-zero where the axle point lies off the attachment point)
-        self.u0 = (ref[self.b1] + self.r1) - p
+        self.b0, self.b1, self.r0, self.r1, self.u0 = attachments(topology, conns, reference_positions, origin)
+        #: per connection: its displacement and velocity in global axes instead of body0's
+        self.global_axes = np.zeros(m, dtype=bool)
         self.rows = np.arange(m)
         # One row per nonlinear part: (connection row, component, parameters).
         bumps = [(i, comp, clear, k) for i, c in enumerate(conns) for comp, clear, k in c.bump_stops]
@@ -119,14 +131,20 @@ class NonlinearConnections:
             tab_x.extend(v_tab)
             tab_y.extend(f_tab)
             offset += len(v_tab)
+        self._set_parts(rows_i, rows_f, tab_x, tab_y)
+
+    def _set_parts(self, rows_i, rows_f, tab_x, tab_y):
+        """The kernels' arrays from the packed part rows and the connections' attachments."""
         self._part_i = np.array(rows_i, dtype=np.int64).reshape(-1, 5)
         self._part_f = np.array(rows_f, dtype=float).reshape(-1, 2)
         self._tab_x = np.array(tab_x, dtype=float)
         self._tab_y = np.array(tab_y, dtype=float)
-        self._conn_i = np.ascontiguousarray(np.stack([self.b0, self.b1], axis=1).reshape(-1, 2), dtype=np.int64)
+        self._conn_i = np.ascontiguousarray(
+            np.stack([self.b0, self.b1, self.global_axes.astype(int)], axis=1).reshape(-1, 3), dtype=np.int64)
         self._conn_f = np.ascontiguousarray(np.stack([self.r0, self.r1, self.u0], axis=1).reshape(-1, 3, 3))
         m = self.count
-        # workspace of the kernels, per connection: rotation of body0; the two arms, u and v
+        # workspace of the kernels, per connection: rotation of body0 (the identity in global axes); the two arms,
+        # u and v
         self._work = (np.empty((m, 3, 3)), np.empty((m, 4, 3)))
 
     def linear_part(self, n: int, stiffness, damping):
@@ -251,6 +269,11 @@ def _part_law(kind, x, p0, p1, off, n, tx, ty):
         f_static, f0 = p0, p1
         value, slope = _table(x, tx, ty, off, n)
         return f_static - (value - f0), slope
+    if kind == SPRING:
+        k, f_static = p0, p1
+        return f_static - k * x, k
+    if kind == DAMPER:
+        return -p0 * x, p0
     if kind == BLOW_OFF:
         vb, fb = p0, p1
         c = fb / vb
@@ -276,7 +299,8 @@ def _part_forces(u, v, part_i, part_f, tx, ty, f):
 @kernel
 def _connection_states(position, rotation, velocity, omega, conn_i, conn_f, rot0, kin):
     """Per connection: body0's rotation ``rot0`` (identity for ground) and ``kin`` = (arm on body0, arm on body1,
-    relative displacement u, relative velocity v), the arms global (m), u and v in body0 axes (m, m/s)."""
+    relative displacement u, relative velocity v), the arms global (m), u and v in body0 axes (m, m/s), or in
+    global axes where ``conn_i[j, 2]`` is 1 (``rot0`` then the identity; the arms still turn with the bodies)."""
     for j in range(conn_i.shape[0]):
         b0, b1 = conn_i[j, 0], conn_i[j, 1]
         for a in range(3):
@@ -290,6 +314,11 @@ def _connection_states(position, rotation, velocity, omega, conn_i, conn_f, rot0
             arm0 = rot0[j, a, 0] * conn_f[j, 0, 0] + rot0[j, a, 1] * conn_f[j, 0, 1] + rot0[j, a, 2] * conn_f[j, 0, 2]
             kin[j, 0, a] = arm0
             kin[j, 1, a] = arm1
+        if conn_i[j, 2] == 1:
+            # the axes of the displacement are the global ones; the rotation above served for the arm on body0
+            for a in range(3):
+                for c in range(3):
+                    rot0[j, a, c] = 1.0 if a == c else 0.0
         a0, a1 = kin[j, 0], kin[j, 1]
         w1 = omega[b1]
         for a in range(3):

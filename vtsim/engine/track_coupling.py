@@ -43,6 +43,7 @@ from vtsim.engine.fast_element import (IRR_DY, IRR_DZ, IRR_ROLL, IRR_SLOPE_Y, IR
                                        N_IRR, OK, SC_SPIN_MOMENT, V_CP_POSITION, V_FORCE_GLOBAL, V_NORMAL_GLOBAL,
                                        V_POSITION_GLOBAL, WH_DY, WH_DZ, drive_and_generalized_forces,
                                        element_kernel, output_layout, project_kernel, state_kernel)
+from vtsim.engine.nonlinear import nonlinear_kernel
 from vtsim.engine.track_integrator import TrackIntegrator
 from vtsim.track.rail_kernels import compliance_kernel, condensed_rail_kernel
 
@@ -224,10 +225,11 @@ class TrackCoupling:
             raise TrackWindowError(f"wheel {w} at s = {s[w]:.2f} m is outside the flexible track window "
                                    f"[{s_.start:.2f}, {s_.start + s_.length:.2f}] m")
 
-    def vehicle_forces(self, t, q, q_t, fast, reference_positions, rot_kind, drive, gf):
+    def vehicle_forces(self, t, q, q_t, fast, reference_positions, rot_kind, drive, suspension, gf):
         """The vehicle object's generalised forces and the track coordinates' equations (6 B + 3 W,) into ``gf``
         from its coordinates ``q``, ``q_t`` at time ``t`` (s), in one compiled call
-        (:func:`vehicle_forces_on_track_kernel`); ``fast`` the element's :class:`FastElement`, ``drive`` as for
+        (:func:`vehicle_forces_on_track_kernel`); ``fast`` the element's :class:`FastElement`, ``drive`` and
+        ``suspension`` (its nine arguments from ``has_nl`` on) as for
         :func:`vtsim.engine.force_function.vehicle_forces_kernel`. The first evaluation of a step prepares the step
         first, as :meth:`add_offsets` does. Returns False (and has done nothing the Python path does not redo)
         without an earlier evaluation's arc-length guess or where a wheel left the window's coupled part (the
@@ -251,7 +253,7 @@ class TrackCoupling:
         _, q0c, v0c, S_inv, dS, c = step
         out = vehicle_forces_on_track_kernel(
             q, q_t, reference_positions, rot_kind, guess, fast.w_body, fast.w_f, fast.trk, fast.trk_p, fast.cf,
-            fast.ci, *fast.work, *drive, float(s_.start), float(s_.length), self.rail, float(s_.node_spacing),
+            fast.ci, *fast.work, *drive, *suspension, float(s_.start), float(s_.length), self.rail, float(s_.node_spacing),
             int(s_.n_nodes), float(s_.head_height), self.nominal_height, self.X, q0c, v0c, S_inv, dS, float(c),
             self._local, _MOTION_ROWS, self._dofs, self._N, self._dN, self._x0, self._g, self.side, self._g_elem,
             gf)
@@ -574,19 +576,19 @@ def _rail_loads_kernel(out, o_wh, o_rot, o_vec, o_st, side, nominal_height, head
 @kernel
 def vehicle_forces_on_track_kernel(q, q_t, reference_positions, rot_kind, s_guess, w_body, w_f, trk, trk_p, cf, ci,
                                    work, bits_tmp, k_tmp, ws_buf, drive_bodies, drive_gain_mass, speed_s, speed_v,
-                                   start, length, rail, le, n_nodes, head_height, nominal_height, X, q0c, v0c, S_inv,
+                                   has_nl, conn_i, conn_f, part_i, part_f, tab_x, tab_y, rot0, kin, start, length, rail, le, n_nodes, head_height, nominal_height, X, q0c, v0c, S_inv,
                                    dS, c, local, rows, dofs, N, dN, x0, g, side, g_elem, gf):
     """The whole force function of a vehicle on a flexible track window in one compiled call: the body states, the
     wheels' track positions, the rail's motion at the wheels within the step
     (:func:`vtsim.track.rail_kernels.condensed_rail_kernel`, into the element's rail offsets), the element, the
-    speed-holding drive, the generalised forces (``gf[:6 B]``) and the track coordinates' equations
+    suspension's compiled parts, the speed-holding drive, the generalised forces (``gf[:6 B]``) and the track coordinates' equations
     ``g_elem - g`` (``gf[6 B:]``, :meth:`TrackCoupling.rail_loads`).
 
     The kernels and their order are those of the Python path (:meth:`VehicleModel.generalized_forces` with
     :meth:`TrackCoupling.add_offsets` and :meth:`TrackCoupling.rail_loads`). ``start``, ``length`` (m): the window;
     ``rail`` ... ``g`` as for :func:`vtsim.track.rail_kernels.condensed_rail_kernel` with the step's inputs
-    ``q0c`` ... ``c`` (:meth:`TrackCoupling._prepare_step`); the drive's arguments as for
-    :func:`vtsim.engine.force_function.vehicle_forces_kernel`. Returns the element's flat output, or ``[-1, w]``
+    ``q0c`` ... ``c`` (:meth:`TrackCoupling._prepare_step`); the drive's and the suspension's arguments (``has_nl``
+    ... ``kin``) as for :func:`vtsim.engine.force_function.vehicle_forces_kernel`. Returns the element's flat output, or ``[-1, w]``
     when wheel ``w`` is outside the window or its coupled part (nothing written to ``gf``).
     """
     nb = reference_positions.shape[0]
@@ -610,6 +612,11 @@ def vehicle_forces_on_track_kernel(q, q_t, reference_positions, rot_kind, s_gues
         return out
     o_fm, o_wh, o_rot, o_sc, o_vec, o_st, end = output_layout(nb, nw, 0)   # the offsets before ``end``
     fm = out[o_fm:o_wh].reshape((2, nb, 3))
+    if has_nl:
+        f2, m2 = nonlinear_kernel(position, rotation, velocity, omega, conn_i, conn_f, part_i, part_f, tab_x, tab_y,
+                                  rot0, kin)
+        fm[0] += f2
+        fm[1] += m2
     drive_and_generalized_forces(out, o_wh, o_rot, nw, fm, velocity, rotation, q[:nv], rot_kind, drive_bodies,
                                  drive_gain_mass, speed_s, speed_v, gf[:nv])
     _rail_loads_kernel(out, o_wh, o_rot, o_vec, o_st, side, nominal_height, head_height, X[2::3], g_elem)
