@@ -65,7 +65,10 @@ def _exudyn(topology, global_axes, q, q_t):
     sd = mbs.systemData
     cur = exu.ConfigurationType.Current
     solver = exu.MainSolverImplicitSecondOrder()
-    solver.InitializeSolver(mbs, exu.SimulationSettings())   # sets the initial state: the state is set after it
+    settings = exu.SimulationSettings()
+    settings.solution.file.write = False
+    settings.timeIntegration.verboseMode = 0
+    solver.InitializeSolver(mbs, settings)   # sets the initial state: the state is set after it
     sd.SetODE2Coordinates(list(q), configuration=cur)
     sd.SetODE2Coordinates_t(list(q_t), configuration=cur)
     solver.ComputeODE2RHS(mbs)
