@@ -38,7 +38,7 @@ def pyplot(files_only: bool = False):
     Parameters
     ----------
     files_only : bool
-        The figures are only saved and closed (``vtsim run``'s plots): Agg unless a file or notebook backend was
+        The figures are only saved and closed: Agg unless a file or notebook backend was
         named, whatever the display.
     """
     import matplotlib

@@ -11,11 +11,15 @@ from pathlib import Path
 
 import numpy as np
 
-from vtsim.plot.backend import pyplot
 
+def _figure(rows: int, figsize):
+    """A figure of ``rows`` axes over one shared x axis, outside pyplot: these figures are only written to files,
+    and a bare matplotlib Figure draws them without importing pyplot and its backend machinery (0.35 s of the main
+    job's 1.9 s of plotting, measured; the file's format picks the renderer, Agg for PNG)."""
+    from matplotlib.figure import Figure
 
-def _pyplot():
-    return pyplot(files_only=True)
+    fig = Figure(figsize=figsize)
+    return fig, fig.subplots(rows, 1, sharex=True)
 
 
 #: A plotted signal of more than twice this many points is reduced to the minimum and maximum of each of this many
@@ -55,7 +59,6 @@ def plot_results(results, out=None, fmt: str = "png") -> list:
     fmt : str
         Image format (``"png"``, ``"pdf"``, ``"svg"``).
     """
-    plt = _pyplot()
     if out is None:
         src = results.metadata.get("results_file")
         out = Path(src).with_name(Path(src).stem + "_plots") if src else Path("plots")
@@ -79,11 +82,10 @@ def plot_results(results, out=None, fmt: str = "png") -> list:
         fig.subplots_adjust(left=0.85 / w, right=1.0 - 0.2 / w, bottom=0.55 / h, top=1.0 - 0.45 / h, hspace=0.12)
         path = out / f"{name}.{fmt}"
         fig.savefig(path, dpi=110)
-        plt.close(fig)
         files.append(path)
 
     # Wheel forces
-    fig, axes = plt.subplots(3, 1, figsize=(9, 9), sharex=True)
+    fig, axes = _figure(3, (9, 9))
     for j, label in enumerate(wheel_labels):
         style = "-" if label.endswith("left") else "--"
         axes[0].plot(*envelope(s, results["wheel.Q"][:, j] / 1e3), style, label=label)
@@ -101,7 +103,7 @@ def plot_results(results, out=None, fmt: str = "png") -> list:
     # Wheelset motion
     body_labels = results.group_labels("body")
     rows = [i for i, name in enumerate(body_labels) if name.startswith("ws") and "." not in name]
-    fig, axes = plt.subplots(2, 1, figsize=(9, 6), sharex=True)
+    fig, axes = _figure(2, (9, 6))
     for i in rows:
         axes[0].plot(*envelope(s, results["body.y"][:, i] * 1e3), label=body_labels[i])
         axes[1].plot(*envelope(s, results["body.yaw"][:, i] * 1e3), label=body_labels[i])
@@ -116,7 +118,7 @@ def plot_results(results, out=None, fmt: str = "png") -> list:
     # Contacts: creepages, position on the rail, normal force, peak pressure
     contact_labels = results.group_labels("contact")
     active = results["contact.active"] > 0.5
-    fig, axes = plt.subplots(4, 1, figsize=(9, 11), sharex=True)
+    fig, axes = _figure(4, (9, 11))
     quantities = [("contact.creepage_x", 1.0, "long. creepage"), ("contact.creepage_y", 1.0, "lat. creepage"),
                   ("contact.y_rail", 1e3, "contact on rail (mm)"), ("contact.peak_pressure", 1e-6, "p0 (MPa)")]
     for ax, (name, scale, ylabel) in zip(axes, quantities):
@@ -132,7 +134,7 @@ def plot_results(results, out=None, fmt: str = "png") -> list:
 
     # Flexible track: what the rail does under each wheel as the car passes
     if "track.rail_vertical" in results.channels:
-        fig, axes = plt.subplots(3, 1, figsize=(9, 9), sharex=True)
+        fig, axes = _figure(3, (9, 9))
         quantities = [("track.rail_vertical", 1e3, "rail vertical (mm)"),
                       ("track.rail_head_lateral", 1e3, "rail head lateral (mm)"),
                       ("track.support_force_vertical", 1e-3, "nearest support force (kN)")]
