@@ -155,3 +155,108 @@ def test_merged_parts_sum_the_forces_of_both_sets():
     f, m = both.evaluate(*state)
     np.testing.assert_allclose(f, fa + fb, rtol=1e-12, atol=1e-9)
     np.testing.assert_allclose(m, ma + mb, rtol=1e-12, atol=1e-9)
+
+
+# ----------------------------------------------------------------------------------------------- wheel bearings
+K_BEARING, D_BEARING = 2e8, 2e4      # N m/rad, N m s/rad (the tram's bearings are of this order)
+
+
+def _bearing_state(spin, misalignment, seed=0):
+    """Coordinates of an axle bridge (Tait-Bryan) and a wheel (rotation vector) whose axle is turned by ``spin``
+    about the bridge's and tilted off it by ``misalignment`` (rad, about x and z), with random rates."""
+    from scipy.spatial.transform import Rotation
+
+    rng = np.random.default_rng(seed)
+    bridge = np.array([0.01, -0.02, 0.3])                 # rolled, pitched and yawed (Tait-Bryan x-y-z)
+    r0 = Rotation.from_euler("XYZ", bridge)
+    r1 = r0 * Rotation.from_rotvec([misalignment[0], 0.0, misalignment[1]]) * Rotation.from_rotvec([0, spin, 0])
+    q = np.concatenate([np.zeros(3), bridge, np.zeros(3), r1.as_rotvec()])
+    q_t = rng.normal(scale=0.3, size=12)
+    q_t[10] = 25.0
+    return q, q_t
+
+
+def _bearing_gf(q, q_t):
+    from vtsim.engine.suspension import WheelBearings
+
+    kinds = np.array([fe.ROT_XYZ, fe.ROT_VECTOR], dtype=np.int64)
+    position, rotation, velocity, omega = fe.state_kernel(q, q_t, np.zeros((2, 3)), kinds)
+    bearings = WheelBearings([0], [1], [K_BEARING], [D_BEARING])
+    moment = bearings.add_moments(rotation, omega, np.zeros((2, 3)))
+    return fe.generalized_forces_kernel(np.zeros((2, 3)), moment, rotation, q, kinds), bearings, rotation, omega, kinds
+
+
+def _intrinsic(q, q_t):
+    """Generalised forces of Exudyn's intrinsic RigidBodySpringDamper with the bearing's roll and yaw only."""
+    sc = exu.SystemContainer()
+    mbs = sc.AddSystem()
+    objs = [mbs.CreateRigidBody(inertia=InertiaCuboid(1000.0, [1.0, 1.0, 1.0]), referencePosition=[0.0, 0.0, 0.0],
+                                nodeType=node, returnDict=True, show=False)["bodyNumber"]
+            for node in (exu.NodeType.RotationRxyz, exu.NodeType.RotationRotationVector)]
+    k = np.diag([0.0, 0.0, 0.0, K_BEARING, 0.0, K_BEARING])
+    d = np.diag([0.0, 0.0, 0.0, D_BEARING, 0.0, D_BEARING])
+    con = mbs.CreateRigidBodySpringDamper(itemNumbers=objs, localPosition0=[0.0] * 3, localPosition1=[0.0] * 3,
+                                          stiffness=k, damping=d, offset=[0.0] * 6, useIntrinsicFormulation=True,
+                                          show=False)
+    mbs.Assemble()
+    settings = exu.SimulationSettings()
+    settings.solution.file.write = False
+    settings.timeIntegration.verboseMode = 0
+    solver = exu.MainSolverImplicitSecondOrder()
+    solver.InitializeSolver(mbs, settings)
+    cur = exu.ConfigurationType.Current
+    mbs.systemData.SetODE2Coordinates(list(q), configuration=cur)
+    mbs.systemData.SetODE2Coordinates_t(list(q_t), configuration=cur)
+    solver.ComputeODE2RHS(mbs)
+    on = np.array(solver.GetSystemResidual())[:12]
+    mbs.SetObjectParameter(con, "activeConnector", False)
+    solver.ComputeODE2RHS(mbs)
+    return on - np.array(solver.GetSystemResidual())[:12]
+
+
+def test_bearing_equals_exudyns_intrinsic_connector_without_spin():
+    # at zero spin angle the misalignment e0 x e1 is the relative rotation vector across the axle, which Exudyn's
+    # intrinsic formulation measures (to second order in the micro-radian angles): the same moments
+    q, q_t = _bearing_state(0.0, (3e-5, -2e-5))
+    mine = _bearing_gf(q, q_t)[0]
+    ref = _intrinsic(q, q_t)
+    assert np.max(np.abs(ref)) > 1e3
+    np.testing.assert_allclose(mine, ref, rtol=0.0, atol=1e-4 * np.max(np.abs(ref)))
+
+
+def test_bearing_holds_the_same_at_any_spin_angle():
+    # the elastic moment depends on the misalignment only, not on how far the wheel has turned; Exudyn's intrinsic
+    # connector measures it through the logarithm of the whole relative rotation, (phi/2)/sin(phi/2) times larger
+    # across the axle (pi/2 at half a turn)
+    still = np.zeros(12)
+    q0, _ = _bearing_state(0.0, (3e-5, -2e-5))
+    m0 = _bearing_gf(q0, still)[0]
+    for spin in (0.7, 2.0, np.pi - 0.01):
+        q, _ = _bearing_state(spin, (3e-5, -2e-5))
+        m = _bearing_gf(q, still)[0]
+        # the bridge's torque (its Tait-Bryan generalised forces) is that of zero spin
+        np.testing.assert_allclose(m[3:6], m0[3:6], rtol=1e-6, atol=1e-6 * np.max(np.abs(m0)))
+        ratio = np.linalg.norm(_intrinsic(q, still)[3:6]) / np.linalg.norm(m[3:6])
+        assert ratio == pytest.approx((spin / 2) / np.sin(spin / 2), rel=1e-3)
+
+
+def test_bearing_jacobian_matches_differences():
+    # against central differences in the bridge's angles and the wheel's body-frame rotation increments
+    # (composition, as Exudyn's implicit solvers move a Lie-group node) and in all rates. Left out of the stiffness:
+    # the turning of the damper's mid axis with the wheel's tilt, which the spin rate (25 rad/s) makes a moment of
+    # the order of d |omega| per radian (5e5 N m/rad against k = 2e8)
+    from engine_support import coordinate_step
+
+    q, q_t = _bearing_state(1.3, (3e-5, -2e-5))
+    _, bearings, rotation, omega, kinds = _bearing_gf(q, q_t)
+    jq = bearings.jacobian(rotation, q, kinds, 1.0, 0.0, np.zeros((12, 12)))
+    jv = bearings.jacobian(rotation, q, kinds, 0.0, 1.0, np.zeros((12, 12)))
+    for i in (3, 4, 5, 9, 10, 11):
+        h = 1e-7
+        dq = (_bearing_gf(coordinate_step(q, i, h, kinds), q_t)[0]
+              - _bearing_gf(coordinate_step(q, i, -h, kinds), q_t)[0]) / (2 * h)
+        e = np.zeros(12)
+        e[i] = 1e-4
+        dv = (_bearing_gf(q, q_t + e)[0] - _bearing_gf(q, q_t - e)[0]) / 2e-4
+        np.testing.assert_allclose(-jq[:, i], dq, rtol=0.0, atol=1e-3 * K_BEARING + 2 * D_BEARING * abs(q_t[10]))
+        np.testing.assert_allclose(-jv[:, i], dv, rtol=0.0, atol=1e-3 * D_BEARING)

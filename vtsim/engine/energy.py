@@ -19,8 +19,9 @@ Channels (J or W, one column):
 * ``energy.gravity``: ``sum m g z``;
 * ``energy.suspension_elastic``: ``(d - d0)^T K (d - d0) / 2`` over the linear connections (``d`` their local
   displacement and rotation, ``d0`` the offset that makes them carry their static force): the translational
-  springs of the force function (:meth:`vtsim.engine.suspension.LinearConnections.energy`) and the rotational
-  components of Exudyn's connectors;
+  springs of the force function (:meth:`vtsim.engine.suspension.LinearConnections.energy`), the wheel bearings'
+  ``k |e0 x e1|^2 / 2`` (:class:`vtsim.engine.suspension.WheelBearings`) and the rotational components of
+  Exudyn's connectors;
 * ``energy.coupling_elastic``: the drive couplings' ``k delta^2 / 2``;
 * ``power.drive``: motor air-gap power ``T_m theta_m'`` (drives with a drivetrain) and ``T omega_rel`` of the
   torques put on wheelsets directly (spin rate relative to the bogie); ``power.brake``: the friction brakes' ``T
@@ -28,7 +29,7 @@ Channels (J or W, one column):
 * ``power.speed_holding``: the speed-holding drive's force times the carbodies' velocity;
 * ``power.contact``, ``power.nonlinear``: ``sum F . v + M . omega`` of the wheel–rail loads and of the nonlinear
   suspension parts on the bodies;
-* ``power.suspension_damping``: ``v^T D v`` over the linear connections (>= 0);
+* ``power.suspension_damping``: ``v^T D v`` over the linear connections and the bearings (>= 0);
 * ``power.coupling_damping``, ``power.gear_loss``: of the drivetrains (>= 0).
 """
 from __future__ import annotations
@@ -83,6 +84,9 @@ class EnergyMeter:
                               + np.sum(self.inertia * body_omega ** 2))
         gravity = float(GRAVITY * np.sum(self.mass * position[:, 2]))
         elastic, damping = model.linear.energy(position, rotation, velocity, omega)
+        bearing_elastic, bearing_damping = model.bearings.energy(rotation, omega)
+        elastic += bearing_elastic
+        damping += bearing_damping
         for obj, k, d, offset, kind in model._connectors:
             disp, vel = model.connector_motion(obj, kind)
             disp = disp - offset

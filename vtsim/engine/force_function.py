@@ -24,6 +24,7 @@ from vtsim.engine.fast_element import (_B_TRK, _B_TRK_P, _B_W_F, _I_CODE, _I_W_B
                                        drive_and_generalized_forces, element_kernel, output_layout, project_kernel,
                                        state_kernel)
 from vtsim.engine.nonlinear import nonlinear_kernel
+from vtsim.engine.suspension import NO_BEARINGS, bearing_kernel
 from vtsim.track.rail_tables import OK as LOOKUP_OK
 from vtsim.track.rail_tables import rail_offsets_kernel
 
@@ -31,7 +32,8 @@ from vtsim.track.rail_tables import rail_offsets_kernel
 @kernel
 def vehicle_forces_kernel(q, q_t, reference_positions, rot_kind, s_guess, cf, ci, work, bits_tmp, k_tmp, ws_buf,
                           drive_bodies, drive_gain_mass, speed_s, speed_v, has_irr, side, grid_x, grid_c, grid_p,
-                          def_i, def_f, def_c, has_nl, conn_i, conn_f, part_i, part_f, tab_x, tab_y, rot0, kin, gf):
+                          def_i, def_f, def_c, has_nl, conn_i, conn_f, part_i, part_f, tab_x, tab_y, rot0, kin,
+                          bearing_pair, bearing_kd, gf):
     """Exudyn's generalised forces of the vehicle on rigid track (6 B,) into ``gf``.
 
     In the order of the Python path: the body states (:func:`state_kernel`); with ``has_irr`` the wheels' track
@@ -40,7 +42,9 @@ def vehicle_forces_kernel(q, q_t, reference_positions, rot_kind, s_guess, cf, ci
     :meth:`vtsim.track.irregularity.TrackIrregularity.rail_offsets`, wheels' ``side``); the element
     (:func:`element_kernel`, constants ``cf``, ``ci``, work buffers); with ``has_nl`` the suspension's
     translational springs and dampers and its nonlinear parts (:func:`vtsim.engine.nonlinear.nonlinear_kernel` on
-    the arrays ``conn_i`` ... ``kin`` of the model's ``suspension``, :func:`vtsim.engine.suspension.merged`); the speed-holding drive and the generalised forces
+    the arrays ``conn_i`` ... ``kin`` of the model's ``suspension``, :func:`vtsim.engine.suspension.merged`); the
+    wheel bearings' roll and yaw (:func:`vtsim.engine.suspension.bearing_kernel` on ``bearing_pair``,
+    ``bearing_kd``); the speed-holding drive and the generalised forces
     (:func:`vtsim.engine.fast_element.drive_and_generalized_forces`, the reference speed interpolated in
     ``speed_s`` (m), ``speed_v`` (m/s); none without ``drive_bodies``).
 
@@ -70,6 +74,7 @@ def vehicle_forces_kernel(q, q_t, reference_positions, rot_kind, s_guess, cf, ci
                                   rot0, kin)
         fm[0] += f2
         fm[1] += m2
+    bearing_kernel(rotation, omega, bearing_pair, bearing_kd, fm[1])
     drive_and_generalized_forces(out, o_wh, o_rot, nw, fm, velocity, rotation, q, rot_kind, drive_bodies,
                                  drive_gain_mass, speed_s, speed_v, gf)
     return out
@@ -84,7 +89,7 @@ _NO_IRREGULARITY = (np.zeros(0), np.zeros((0, 4, 8)), np.array([0.0, 0.0, 1.0, 0
 def one_call_inputs(model):
     """The arguments of the one-call force function after the element's (drive, irregularity, nonlinear parts) for
     ``model`` (a :class:`vtsim.engine.model.VehicleModel`), or None where a load of its run needs the Python
-    path (module docstring). On flexible track the drive's four and the suspension's nine are used."""
+    path (module docstring). On flexible track the drive's four and the suspension's eleven are used."""
     from vtsim.engine.model import SpeedTable
 
     loads, el = model.loads, model.element
@@ -117,7 +122,8 @@ def one_call_inputs(model):
     else:
         nonlinear = (False, np.zeros((0, 3), dtype=np.int64), np.zeros((0, 3, 3)), np.zeros((0, 5), dtype=np.int64),
                      np.zeros((0, 2)), np.zeros(0), np.zeros(0), np.zeros((0, 3, 3)), np.zeros((0, 4, 3)))
-    return drive + irregularity + nonlinear
+    bearings = (model.bearings.pair, model.bearings.kd) if model.bearings.count else NO_BEARINGS
+    return drive + irregularity + nonlinear + bearings
 
 
 def vehicle_forces(model, q, q_t, gf) -> bool:

@@ -42,17 +42,23 @@ from vtsim.vehicle.topology import SPINNING_KINDS
 
 
 
-def _check_wheel_bearing(k, dmp, static_force):
-    """A wheel bearing needs isotropic translations and equal roll and yaw (stiffness ``k``, damping ``dmp``, 6
-    components each), and no static roll or yaw moment (``static_force``, 6 components): its intrinsic rotational
-    connector would turn such a preload with the spin (:meth:`VehicleModel._add_wheel_bearing`)."""
+def _check_wheel_bearing(connection, k, dmp, static_force):
+    """A wheel bearing (:class:`vtsim.engine.suspension.WheelBearings` for roll and yaw, global-axes springs for the
+    translations) needs an axle bridge, isotropic translations and equal roll and yaw (stiffness ``k``, damping
+    ``dmp``, 6 components each), no spin stiffness and no static roll or yaw moment (``static_force``): its law
+    has no preload across the axle (a wheel's contact lies under its centre)."""
+    if connection.body0 is None:
+        raise ValueError(f"wheel bearing {connection.name}: it needs an axle bridge (body0), not the ground")
     if not (np.ptp(k[:3]) == 0.0 and np.ptp(dmp[:3]) == 0.0 and k[3] == k[5] and dmp[3] == dmp[5]):
-        raise ValueError("a wheel bearing needs isotropic translational stiffness and damping and equal roll "
-                         f"and yaw ones (got stiffness {k}, damping {dmp})")
+        raise ValueError(f"wheel bearing {connection.name}: it needs isotropic translational stiffness and damping "
+                         f"and equal roll and yaw ones (got stiffness {k}, damping {dmp})")
+    if k[4] != 0.0 or dmp[4] != 0.0:
+        raise ValueError(f"wheel bearing {connection.name}: the spin must be free (got spin stiffness {k[4]}, "
+                         f"damping {dmp[4]})")
     preload = np.divide(np.asarray(static_force, dtype=float)[3:], k[3:], out=np.zeros(3), where=k[3:] > 0)
     if np.max(np.abs(preload)) > 1e-9:
-        raise ValueError(f"a wheel bearing with a static roll or yaw preload (offset {preload} rad) cannot be "
-                         "built: its intrinsic rotational connector would turn the preload with the spin")
+        raise ValueError(f"wheel bearing {connection.name}: a static roll or yaw preload (offset {preload} rad) "
+                         "cannot be built: the bearing's law has none across the axle")
 
 
 @dataclass
@@ -272,6 +278,7 @@ class VehicleModel:
         index = {b.name: i for i, b in enumerate(topology.bodies)}
         # the translational springs and dampers of all connections, in the force function (vtsim.engine.suspension)
         lin_items, lin_k, lin_d, lin_f, lin_global = [], [], [], [], []
+        bearings = ([], [], [], [])    # bridge, wheel, roll/yaw stiffness and damping
         for n, c in enumerate(topology.connections):
             i1 = index[c.body1]
             k = np.asarray(c.stiffness, dtype=float)
@@ -285,7 +292,11 @@ class VehicleModel:
                 lin_f.append(np.asarray(statics.connection_force[n][:3], dtype=float))
                 lin_global.append(c.kind == "wheel_bearing")
             if c.kind == "wheel_bearing":
-                _check_wheel_bearing(k, dmp, statics.connection_force[n])
+                # roll and yaw in the force function as well (vtsim.engine.suspension.WheelBearings)
+                _check_wheel_bearing(c, k, dmp, statics.connection_force[n])
+                for lst, v in zip(bearings, (index[c.body0], i1, k[3], dmp[3])):
+                    lst.append(v)
+                continue
             if not (np.any(k[3:] > 0.0) or np.any(dmp[3:] > 0.0)):
                 continue  # no rotational part: nothing for Exudyn
             p = np.asarray(c.position, dtype=float) + self.origin
@@ -308,20 +319,19 @@ class VehicleModel:
             d_rot = np.concatenate([np.zeros(3), dmp[3:]])
             offset = np.concatenate([np.zeros(3), np.divide(statics.connection_force[n][3:], k[3:],
                                                             out=np.zeros(3), where=k[3:] > 0)])
-            if c.kind == "wheel_bearing":
-                self._add_wheel_bearing(body0, local0, self.objects[i1], local1, k_rot, d_rot)
-                continue
             con = mbs.CreateRigidBodySpringDamper(itemNumbers=[body0, self.objects[i1]], localPosition0=list(local0),
                                                   localPosition1=list(local1), stiffness=np.diag(k_rot),
                                                   damping=np.diag(d_rot), offset=list(offset),
                                                   useIntrinsicFormulation=False, show=False)
             self._connectors.append((con, k_rot, d_rot, offset, "rigid"))
-        from vtsim.engine.suspension import LinearConnections
+        from vtsim.engine.suspension import LinearConnections, WheelBearings
 
         #: the translational springs and dampers (vtsim.engine.suspension.LinearConnections)
         self.linear = LinearConnections(topology, lin_items, np.reshape(lin_k, (-1, 3)), np.reshape(lin_d, (-1, 3)),
                                         np.reshape(lin_f, (-1, 3)), np.array(lin_global, dtype=bool),
                                         self.reference_positions, self.origin)
+        #: the roll and yaw of the independent wheels' bearings (vtsim.engine.suspension.WheelBearings)
+        self.bearings = WheelBearings(*bearings)
         coupled_nodes = []
         if track is not None:
             coupled_nodes = self._add_track(track)
@@ -433,7 +443,7 @@ class VehicleModel:
         """What the one-call force function's inputs are taken from (a change makes them be taken again)."""
         loads, el = self.loads, self.element
         return (id(loads.speed_reference), loads.drive_gain, loads.total_mass, len(loads.torques),
-                id(loads.traction), id(self.linear), id(self.nonlinear), id(el.irregularity), id(el.rail_motion), id(self.rotors))
+                id(loads.traction), id(self.linear), id(self.nonlinear), id(self.bearings), id(el.irregularity), id(el.rail_motion), id(self.rotors))
 
     def generalized_forces(self, t, q, q_t, distributions=False):
         """Generalised forces of the GenericODE2 object: global force and, per node, the body-frame torque
@@ -487,6 +497,7 @@ class VehicleModel:
                 f2, m2 = self.suspension.evaluate(position, rotation, velocity, omega)
                 force += f2
                 moment += m2
+            self.bearings.add_moments(rotation, omega, moment)
         else:  # the energy keeps the nonlinear parts' power apart (the linear ones have their energy terms)
             if self.linear.count:
                 f2, m2 = self.linear.evaluate(position, rotation, velocity, omega)
@@ -497,6 +508,7 @@ class VehicleModel:
                 force += f2
                 moment += m2
                 meter.keep("nonlinear", f2, m2)
+            self.bearings.add_moments(rotation, omega, moment)
         if meter is not None:
             before = force.copy()
         self._apply_loads(t, position, rotation, velocity, omega, force, moment)
@@ -552,30 +564,6 @@ class VehicleModel:
         return (np.concatenate([out(obj, var.DisplacementLocal), out(obj, var.Rotation)]),
                 np.concatenate([out(obj, var.VelocityLocal), out(obj, var.AngularVelocityLocal)]))
 
-    def _add_wheel_bearing(self, body0, local0, wheel, local1, k_rot, d_rot):
-        """The roll and yaw of the penalty bearing of an independent wheel, as an Exudyn connector.
-
-        The wheel spins about its axle through any angle, so the bearing cannot measure its rotations by
-        Tait-Bryan angles (they lock at a quarter turn about the middle axis). Exudyn's intrinsic formulation of
-        the RigidBodySpringDamper measures them by the logarithm of the relative rotation, but it also resolves
-        displacement, stiffness and offset in its mid frame, which turns with half the spin angle and flips by a
-        half turn each time the spin angle passes pi. An offset that carries the static bearing load (about 37 kN
-        on a wheel of the loaded tram) then turns around the axle and jumps once a revolution; each jump kicked
-        the wheel's mode on its bearing, and on straight smooth track the tram's wheel loads grew until wheels
-        unloaded. Hence the bearing's translations are springs and dampers in global axes in the force function
-        (vtsim.engine.suspension: the translational stiffness and damping are isotropic, so the axes they act in
-        do not matter; the static load is given in the vehicle's axes at the start, which are the global ones, and
-        on canted track the tilt of the static load moves the wheel's equilibrium on its bearing by microns), and
-        only roll and yaw, isotropic about the spin axis, go through the intrinsic RigidBodySpringDamper, without
-        offset (a wheel bearing carries no static roll or yaw moment that needs a preload: its wheel's contact
-        lies under its centre; :func:`_check_wheel_bearing`).
-        """
-        rot = self.mbs.CreateRigidBodySpringDamper(itemNumbers=[body0, wheel], localPosition0=list(local0),
-                                                   localPosition1=list(local1), stiffness=np.diag(k_rot),
-                                                   damping=np.diag(d_rot), offset=[0.0] * 6,
-                                                   useIntrinsicFormulation=True, show=False)
-        self._connectors.append((rot, k_rot, d_rot, np.zeros(6), "rigid"))
-
     def track_reference(self):
         """Mean track position (m) and unit tangent of the wheels at the element's last evaluation."""
         last = self.element.last
@@ -619,6 +607,7 @@ class VehicleModel:
         for parts in (self.linear, self.nonlinear):
             if parts is not None and parts.count:
                 parts.jacobian(position, rotation, velocity, omega, q, f_q, f_v, jac)
+        self.bearings.jacobian(rotation, q, self.rotation_kinds, f_q, f_v, jac)
         extra = None
         if self.rotors is not None:
             extra = self.rotors.jacobian_triplets(q, float(f_q), float(f_v), fast_element.increment_map,

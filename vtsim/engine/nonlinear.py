@@ -382,6 +382,34 @@ def nonlinear_kernel(position, rotation, velocity, omega, conn_i, conn_f, part_i
 
 
 @kernel
+def add_direction_block(jac, body, nbody, g, gq, q, rot_kind, Jr, factor, stiffness):
+    """Add ``factor g g^T`` of one direction of a connection into ``jac`` (6 B, 6 B): ``g[s]`` (6,) the direction's
+    rows on ``body[s]`` (``nbody`` of 1 or 2) in global translation and body-frame rotation, mapped here onto
+    Exudyn's rotation coordinates (``increment_map``; the Tait-Bryan angles' rates and generalised forces go
+    through the same ``G`` as their increments); the columns are the coordinates' (``stiffness``) or the
+    velocities' (damping). ``gq``, ``Jr``: workspace; ``g`` is changed."""
+    for s in range(nbody):
+        b = body[s]
+        o = 6 * b
+        increment_map(rot_kind[b], q[o + 3], q[o + 4], q[o + 5], Jr)
+        for a in range(3):
+            gq[s, a] = g[s, a]
+            gq[s, 3 + a] = Jr[0, a] * g[s, 3] + Jr[1, a] * g[s, 4] + Jr[2, a] * g[s, 5]
+        if rot_kind[b] == ROT_XYZ:
+            for a in range(3):
+                g[s, 3 + a] = gq[s, 3 + a]
+    cols = gq if stiffness else g
+    for s in range(nbody):
+        o_r = 6 * body[s]
+        for t in range(nbody):
+            o_c = 6 * body[t]
+            for i in range(6):
+                gi = factor * g[s, i]
+                for k in range(6):
+                    jac[o_r + i, o_c + k] += gi * cols[t, k]
+
+
+@kernel
 def nonlinear_jacobian_kernel(position, rotation, velocity, omega, q, rot_kind, f_q, f_v, conn_i, conn_f, part_i,
                               part_f, tx, ty, rot0, kin, jac):
     """Add ``-(f_q dQ/dq + f_v dQ/dq_t)`` of the nonlinear parts into ``jac`` (6 B, 6 B) and return it (see
@@ -417,22 +445,5 @@ def nonlinear_jacobian_kernel(position, rotation, velocity, omega, q, rot_kind, 
             g[s, 0], g[s, 1], g[s, 2] = sign * e0, sign * e1, sign * e2
             for a in range(3):
                 g[s, 3 + a] = sign * (rotation[b, 0, a] * cx + rotation[b, 1, a] * cy + rotation[b, 2, a] * cz)
-            o = 6 * b
-            increment_map(rot_kind[b], q[o + 3], q[o + 4], q[o + 5], Jr)
-            for a in range(3):
-                gq[s, a] = g[s, a]
-                gq[s, 3 + a] = Jr[0, a] * g[s, 3] + Jr[1, a] * g[s, 4] + Jr[2, a] * g[s, 5]
-            if rot_kind[b] == ROT_XYZ:
-                # the angles' rates and generalised forces go through the same G as their increments
-                for a in range(3):
-                    g[s, 3 + a] = gq[s, 3 + a]
-        cols = gq if kind < BLOW_OFF else g
-        for s in range(nbody):
-            o_r = 6 * body[s]
-            for t in range(nbody):
-                o_c = 6 * body[t]
-                for i in range(6):
-                    gi = factor * g[s, i]
-                    for k in range(6):
-                        jac[o_r + i, o_c + k] += gi * cols[t, k]
+        add_direction_block(jac, body, nbody, g, gq, q, rot_kind, Jr, factor, kind < BLOW_OFF)
     return jac

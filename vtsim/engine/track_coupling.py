@@ -44,6 +44,7 @@ from vtsim.engine.fast_element import (IRR_DY, IRR_DZ, IRR_ROLL, IRR_SLOPE_Y, IR
                                        V_POSITION_GLOBAL, WH_DY, WH_DZ, drive_and_generalized_forces,
                                        element_kernel, output_layout, project_kernel, state_kernel)
 from vtsim.engine.nonlinear import nonlinear_kernel
+from vtsim.engine.suspension import bearing_kernel
 from vtsim.engine.track_integrator import TrackIntegrator
 from vtsim.track.rail_kernels import compliance_kernel, condensed_rail_kernel
 
@@ -229,7 +230,7 @@ class TrackCoupling:
         """The vehicle object's generalised forces and the track coordinates' equations (6 B + 3 W,) into ``gf``
         from its coordinates ``q``, ``q_t`` at time ``t`` (s), in one compiled call
         (:func:`vehicle_forces_on_track_kernel`); ``fast`` the element's :class:`FastElement`, ``drive`` and
-        ``suspension`` (its nine arguments from ``has_nl`` on) as for
+        ``suspension`` (its eleven arguments from ``has_nl`` on) as for
         :func:`vtsim.engine.force_function.vehicle_forces_kernel`. The first evaluation of a step prepares the step
         first, as :meth:`add_offsets` does. Returns False (and has done nothing the Python path does not redo)
         without an earlier evaluation's arc-length guess or where a wheel left the window's coupled part (the
@@ -576,7 +577,8 @@ def _rail_loads_kernel(out, o_wh, o_rot, o_vec, o_st, side, nominal_height, head
 @kernel
 def vehicle_forces_on_track_kernel(q, q_t, reference_positions, rot_kind, s_guess, w_body, w_f, trk, trk_p, cf, ci,
                                    work, bits_tmp, k_tmp, ws_buf, drive_bodies, drive_gain_mass, speed_s, speed_v,
-                                   has_nl, conn_i, conn_f, part_i, part_f, tab_x, tab_y, rot0, kin, start, length, rail, le, n_nodes, head_height, nominal_height, X, q0c, v0c, S_inv,
+                                   has_nl, conn_i, conn_f, part_i, part_f, tab_x, tab_y, rot0, kin, bearing_pair,
+                                   bearing_kd, start, length, rail, le, n_nodes, head_height, nominal_height, X, q0c, v0c, S_inv,
                                    dS, c, local, rows, dofs, N, dN, x0, g, side, g_elem, gf):
     """The whole force function of a vehicle on a flexible track window in one compiled call: the body states, the
     wheels' track positions, the rail's motion at the wheels within the step
@@ -588,7 +590,7 @@ def vehicle_forces_on_track_kernel(q, q_t, reference_positions, rot_kind, s_gues
     :meth:`TrackCoupling.add_offsets` and :meth:`TrackCoupling.rail_loads`). ``start``, ``length`` (m): the window;
     ``rail`` ... ``g`` as for :func:`vtsim.track.rail_kernels.condensed_rail_kernel` with the step's inputs
     ``q0c`` ... ``c`` (:meth:`TrackCoupling._prepare_step`); the drive's and the suspension's arguments (``has_nl``
-    ... ``kin``) as for :func:`vtsim.engine.force_function.vehicle_forces_kernel`. Returns the element's flat output, or ``[-1, w]``
+    ... ``bearing_kd``) as for :func:`vtsim.engine.force_function.vehicle_forces_kernel`. Returns the element's flat output, or ``[-1, w]``
     when wheel ``w`` is outside the window or its coupled part (nothing written to ``gf``).
     """
     nb = reference_positions.shape[0]
@@ -617,6 +619,7 @@ def vehicle_forces_on_track_kernel(q, q_t, reference_positions, rot_kind, s_gues
                                   rot0, kin)
         fm[0] += f2
         fm[1] += m2
+    bearing_kernel(rotation, omega, bearing_pair, bearing_kd, fm[1])
     drive_and_generalized_forces(out, o_wh, o_rot, nw, fm, velocity, rotation, q[:nv], rot_kind, drive_bodies,
                                  drive_gain_mass, speed_s, speed_v, gf[:nv])
     _rail_loads_kernel(out, o_wh, o_rot, o_vec, o_st, side, nominal_height, head_height, X[2::3], g_elem)
