@@ -23,8 +23,7 @@ from vtsim._jit import kernel
 from vtsim.engine.fast_element import (_B_TRK, _B_TRK_P, _B_W_F, _I_CODE, _I_W_BODY, N_IRR, OK, _fb, _fv, _iv,
                                        drive_and_generalized_forces, element_kernel, output_layout, project_kernel,
                                        state_kernel)
-from vtsim.engine.nonlinear import nonlinear_kernel
-from vtsim.engine.suspension import NO_BEARINGS, bearing_kernel
+from vtsim.engine.suspension import NO_BEARINGS, add_suspension_loads
 from vtsim.track.rail_tables import OK as LOOKUP_OK
 from vtsim.track.rail_tables import rail_offsets_kernel
 
@@ -69,12 +68,8 @@ def vehicle_forces_kernel(q, q_t, reference_positions, rot_kind, s_guess, cf, ci
         return out
     o_fm, o_wh, o_rot, o_sc, o_vec, o_st, end = output_layout(nb, nw, _iv(ci, _I_CODE)[2])
     fm = out[o_fm:o_wh].reshape((2, nb, 3))
-    if has_nl:
-        f2, m2 = nonlinear_kernel(position, rotation, velocity, omega, conn_i, conn_f, part_i, part_f, tab_x, tab_y,
-                                  rot0, kin)
-        fm[0] += f2
-        fm[1] += m2
-    bearing_kernel(rotation, omega, bearing_pair, bearing_kd, fm[1])
+    add_suspension_loads(position, rotation, velocity, omega, has_nl, conn_i, conn_f, part_i, part_f, tab_x, tab_y,
+                         rot0, kin, bearing_pair, bearing_kd, fm)
     drive_and_generalized_forces(out, o_wh, o_rot, nw, fm, velocity, rotation, q, rot_kind, drive_bodies,
                                  drive_gain_mass, speed_s, speed_v, gf)
     return out

@@ -29,7 +29,7 @@ import numpy as np
 
 from vtsim._jit import kernel
 from vtsim.engine.nonlinear import (DAMPER, SPRING, NonlinearConnections, _connection_states, add_direction_block,
-                                    attachments)
+                                    attachments, nonlinear_kernel)
 from vtsim.engine.fast_element import rotation_kinds
 
 
@@ -262,3 +262,18 @@ def bearing_jacobian_kernel(rotation, q, rot_kind, f_q, f_v, pair, kd, jac):
                                               + rotation[b, 2, a] * rotation[b0, 2, axis])
                 add_direction_block(jac, body, 2, g, gq, q, rot_kind, Jr, factor, law == 0)
     return jac
+
+
+@kernel
+def add_suspension_loads(position, rotation, velocity, omega, has_nl, conn_i, conn_f, part_i, part_f, tab_x, tab_y,
+                         rot0, kin, bearing_pair, bearing_kd, fm):
+    """Add the suspension's compiled loads into ``fm`` (2, B, 3: global forces and moments about the body centres):
+    with ``has_nl`` the parts ``conn_i`` ... ``kin`` (translational springs and dampers and nonlinear parts,
+    :func:`vtsim.engine.nonlinear.nonlinear_kernel`), then the wheel bearings (:func:`bearing_kernel`), in the
+    order of the Python path (:meth:`vtsim.engine.model.VehicleModel._body_loads`)."""
+    if has_nl:
+        f2, m2 = nonlinear_kernel(position, rotation, velocity, omega, conn_i, conn_f, part_i, part_f, tab_x, tab_y,
+                                  rot0, kin)
+        fm[0] += f2
+        fm[1] += m2
+    bearing_kernel(rotation, omega, bearing_pair, bearing_kd, fm[1])

@@ -43,8 +43,7 @@ from vtsim.engine.fast_element import (IRR_DY, IRR_DZ, IRR_ROLL, IRR_SLOPE_Y, IR
                                        N_IRR, OK, SC_SPIN_MOMENT, V_CP_POSITION, V_FORCE_GLOBAL, V_NORMAL_GLOBAL,
                                        V_POSITION_GLOBAL, WH_DY, WH_DZ, drive_and_generalized_forces,
                                        element_kernel, output_layout, project_kernel, state_kernel)
-from vtsim.engine.nonlinear import nonlinear_kernel
-from vtsim.engine.suspension import bearing_kernel
+from vtsim.engine.suspension import add_suspension_loads
 from vtsim.engine.track_integrator import TrackIntegrator
 from vtsim.track.rail_kernels import compliance_kernel, condensed_rail_kernel
 
@@ -614,12 +613,8 @@ def vehicle_forces_on_track_kernel(q, q_t, reference_positions, rot_kind, s_gues
         return out
     o_fm, o_wh, o_rot, o_sc, o_vec, o_st, end = output_layout(nb, nw, 0)   # the offsets before ``end``
     fm = out[o_fm:o_wh].reshape((2, nb, 3))
-    if has_nl:
-        f2, m2 = nonlinear_kernel(position, rotation, velocity, omega, conn_i, conn_f, part_i, part_f, tab_x, tab_y,
-                                  rot0, kin)
-        fm[0] += f2
-        fm[1] += m2
-    bearing_kernel(rotation, omega, bearing_pair, bearing_kd, fm[1])
+    add_suspension_loads(position, rotation, velocity, omega, has_nl, conn_i, conn_f, part_i, part_f, tab_x, tab_y,
+                         rot0, kin, bearing_pair, bearing_kd, fm)
     drive_and_generalized_forces(out, o_wh, o_rot, nw, fm, velocity, rotation, q[:nv], rot_kind, drive_bodies,
                                  drive_gain_mass, speed_s, speed_v, gf[:nv])
     _rail_loads_kernel(out, o_wh, o_rot, o_vec, o_st, side, nominal_height, head_height, X[2::3], g_elem)
