@@ -4,16 +4,16 @@ Exudyn calls the force function of the vehicle object at every evaluation (two t
 (:meth:`vtsim.engine.model.VehicleModel.generalized_forces`) calls a chain of compiled kernels: the body states
 from Exudyn's coordinates, the wheels' track positions and the rail offsets of the track irregularity, the
 wheel–rail element, the suspension's translational springs and dampers and nonlinear parts, the speed-holding
-drive and Exudyn's generalised forces, with numpy and Python between them: about a fifth of an evaluation of the metro car on rigid track and some 60 % on
-flexible track, measured in a loop at one state. Here the same kernels are called in the same order from one
-kernel, so the forces are the same to the last bit (``tests/test_engine_force_function.py``) and the Python
-between them is gone. On flexible track the same is done by
+drive and Exudyn's generalised forces, with numpy and Python between them: about a fifth of an evaluation of the
+metro car on rigid track and some 60 % on flexible track, measured in a loop at one state. Here the same kernels
+are called in the same order from one kernel, so the forces are the same to the last bit
+(``tests/test_engine_force_function.py``) and the Python between them is gone. On flexible track the same is done by
 :func:`vtsim.engine.track_coupling.vehicle_forces_on_track_kernel`.
 
 It applies where every load of the run has a compiled form: a reference speed that is a
 :class:`vtsim.engine.model.SpeedTable` (or none), no torques or traction control, no motor rotors, no energy
-output, irregularity defects of finite extent (tabulated) and, on flexible track, no irregularity. Otherwise the Python path runs, as it does for the first evaluation (the element's arc-length
-guess comes from it).
+output, irregularity defects of finite extent (tabulated) and, on flexible track, no irregularity. Otherwise the
+Python path runs, as it does for the first evaluation (the element's arc-length guess comes from it).
 """
 from __future__ import annotations
 

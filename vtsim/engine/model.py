@@ -35,6 +35,7 @@ import exudyn.itemInterface as eii
 
 from vtsim.engine.recorder import all_finite
 from vtsim.engine import fast_element, force_function
+from vtsim.engine.suspension import LinearConnections, WheelBearings, merged
 from vtsim.engine.wheel_rail import WheelRailElement
 from vtsim.params.schemas_scenario import DEFAULT_NEWTON_TOLERANCE, DEFAULT_SPECTRAL_RADIUS
 from vtsim.vehicle.statics import GRAVITY
@@ -324,8 +325,6 @@ class VehicleModel:
                                                   damping=np.diag(d_rot), offset=list(offset),
                                                   useIntrinsicFormulation=False, show=False)
             self._connectors.append((con, k_rot, d_rot, offset, "rigid"))
-        from vtsim.engine.suspension import LinearConnections, WheelBearings
-
         #: the translational springs and dampers (vtsim.engine.suspension.LinearConnections)
         self.linear = LinearConnections(topology, lin_items, np.reshape(lin_k, (-1, 3)), np.reshape(lin_d, (-1, 3)),
                                         np.reshape(lin_f, (-1, 3)), np.array(lin_global, dtype=bool),
@@ -432,8 +431,6 @@ class VehicleModel:
     def suspension(self):
         """The suspension's parts the force function evaluates in one compiled call: the translational springs and
         dampers and the nonlinear parts (:func:`vtsim.engine.suspension.merged`), or None without any."""
-        from vtsim.engine.suspension import merged
-
         key = (id(self.linear), id(self.nonlinear))
         if getattr(self, "_suspension_key", None) != key:
             self._suspension, self._suspension_key = merged(self.linear, self.nonlinear), key
@@ -443,7 +440,8 @@ class VehicleModel:
         """What the one-call force function's inputs are taken from (a change makes them be taken again)."""
         loads, el = self.loads, self.element
         return (id(loads.speed_reference), loads.drive_gain, loads.total_mass, len(loads.torques),
-                id(loads.traction), id(self.linear), id(self.nonlinear), id(self.bearings), id(el.irregularity), id(el.rail_motion), id(self.rotors))
+                id(loads.traction), id(self.linear), id(self.nonlinear), id(self.bearings), id(el.irregularity),
+                id(el.rail_motion), id(self.rotors))
 
     def generalized_forces(self, t, q, q_t, distributions=False):
         """Generalised forces of the GenericODE2 object: global force and, per node, the body-frame torque

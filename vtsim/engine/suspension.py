@@ -146,13 +146,14 @@ class WheelBearings:
         M = -k (e0 x e1) - d (I - e e^T) (omega_1 - omega_0),
 
     ``e`` the mid axis (``e0 + e1`` normalised: the wheel's spin about its own axis then leaves the damper alone to
-    the second order in the misalignment), and ``-M`` on the bridge. ``e0 x e1`` is the misalignment as a rotation vector (its sine: the bearing's angles
-    are micro-radians) across the axle, whatever the spin angle; Exudyn's intrinsic RigidBodySpringDamper with
-    stiffness only about the roll and yaw axes, which the bearing was before, measures the same at zero spin but
-    through the logarithm of the whole relative rotation, whose part across the axle grows with the spin angle
-    ``phi`` by up to ``(phi / 2) / sin(phi / 2)``, pi / 2 at half a turn (``tests/test_engine_suspension.py``). The
-    Jacobian of the implicit solvers gets ``k`` and ``d`` about the bridge's x and z axes on both bodies' rotation
-    coordinates (exact for an aligned bearing).
+    the second order in the misalignment), and ``-M`` on the bridge. ``e0 x e1`` is the misalignment as a rotation
+    vector (its sine: the bearing's angles are micro-radians) across the axle, whatever the spin angle; Exudyn's
+    intrinsic RigidBodySpringDamper with stiffness only about the roll and yaw axes, which the bearing was before,
+    measures the same at zero spin but through the logarithm of the whole relative rotation, whose part across the
+    axle grows with the spin angle ``phi`` by up to ``(phi / 2) / sin(phi / 2)``, pi / 2 at half a turn
+    (``tests/test_engine_suspension.py``). The Jacobian of the implicit solvers gets ``k`` and ``d`` about the
+    bridge's x and z axes on both bodies' rotation coordinates (exact for an aligned bearing, without the turning of
+    the damper's mid axis under the spin).
 
     Parameters
     ----------

@@ -253,10 +253,10 @@ class TrackCoupling:
         _, q0c, v0c, S_inv, dS, c = step
         out = vehicle_forces_on_track_kernel(
             q, q_t, reference_positions, rot_kind, guess, fast.w_body, fast.w_f, fast.trk, fast.trk_p, fast.cf,
-            fast.ci, *fast.work, *drive, *suspension, float(s_.start), float(s_.length), self.rail, float(s_.node_spacing),
-            int(s_.n_nodes), float(s_.head_height), self.nominal_height, self.X, q0c, v0c, S_inv, dS, float(c),
-            self._local, _MOTION_ROWS, self._dofs, self._N, self._dN, self._x0, self._g, self.side, self._g_elem,
-            gf)
+            fast.ci, *fast.work, *drive, *suspension, float(s_.start), float(s_.length), self.rail,
+            float(s_.node_spacing), int(s_.n_nodes), float(s_.head_height), self.nominal_height, self.X, q0c, v0c,
+            S_inv, dS, float(c), self._local, _MOTION_ROWS, self._dofs, self._N, self._dN, self._x0, self._g,
+            self.side, self._g_elem, gf)
         if out[0] < 0:
             return False
         last = fast._last(out, nb)
@@ -577,20 +577,21 @@ def _rail_loads_kernel(out, o_wh, o_rot, o_vec, o_st, side, nominal_height, head
 def vehicle_forces_on_track_kernel(q, q_t, reference_positions, rot_kind, s_guess, w_body, w_f, trk, trk_p, cf, ci,
                                    work, bits_tmp, k_tmp, ws_buf, drive_bodies, drive_gain_mass, speed_s, speed_v,
                                    has_nl, conn_i, conn_f, part_i, part_f, tab_x, tab_y, rot0, kin, bearing_pair,
-                                   bearing_kd, start, length, rail, le, n_nodes, head_height, nominal_height, X, q0c, v0c, S_inv,
-                                   dS, c, local, rows, dofs, N, dN, x0, g, side, g_elem, gf):
+                                   bearing_kd, start, length, rail, le, n_nodes, head_height, nominal_height, X, q0c,
+                                   v0c, S_inv, dS, c, local, rows, dofs, N, dN, x0, g, side, g_elem, gf):
     """The whole force function of a vehicle on a flexible track window in one compiled call: the body states, the
     wheels' track positions, the rail's motion at the wheels within the step
     (:func:`vtsim.track.rail_kernels.condensed_rail_kernel`, into the element's rail offsets), the element, the
-    suspension's compiled parts, the speed-holding drive, the generalised forces (``gf[:6 B]``) and the track coordinates' equations
-    ``g_elem - g`` (``gf[6 B:]``, :meth:`TrackCoupling.rail_loads`).
+    suspension's compiled parts, the speed-holding drive, the generalised forces (``gf[:6 B]``) and the track
+    coordinates' equations ``g_elem - g`` (``gf[6 B:]``, :meth:`TrackCoupling.rail_loads`).
 
     The kernels and their order are those of the Python path (:meth:`VehicleModel.generalized_forces` with
     :meth:`TrackCoupling.add_offsets` and :meth:`TrackCoupling.rail_loads`). ``start``, ``length`` (m): the window;
     ``rail`` ... ``g`` as for :func:`vtsim.track.rail_kernels.condensed_rail_kernel` with the step's inputs
     ``q0c`` ... ``c`` (:meth:`TrackCoupling._prepare_step`); the drive's and the suspension's arguments (``has_nl``
-    ... ``bearing_kd``) as for :func:`vtsim.engine.force_function.vehicle_forces_kernel`. Returns the element's flat output, or ``[-1, w]``
-    when wheel ``w`` is outside the window or its coupled part (nothing written to ``gf``).
+    ... ``bearing_kd``) as for :func:`vtsim.engine.force_function.vehicle_forces_kernel`. Returns the element's
+    flat output, or ``[-1, w]`` when wheel ``w`` is outside the window or its coupled part (nothing written to
+    ``gf``).
     """
     nb = reference_positions.shape[0]
     nv = 6 * nb
