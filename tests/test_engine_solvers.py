@@ -135,8 +135,9 @@ def test_fast_preset_agrees_with_reference_for_the_tram():
     # the tram of Beretta et al. (2005) (independent wheels, flange contact of the leading wheels, low-level
     # irregularity) through the R50 curve at 15 km/h, with the example's Newton tolerance of 1e-3; compared while all
     # eight axles are in the circle (its first and last axles are 31 m apart, so the run ends with the first axle
-    # near the circle's far end). Measured: Q 1.1 %, Y 1.5 %, lateral positions 0.03 % of the range (with the
-    # default tolerance 1e-2: 4.4 %, 5.2 % and 0.06 %, the axle bridges' 12 Hz yaw swinging out of phase)
+    # near the circle's far end). Measured: Q 0.86 %, Y 1.50 %, lateral positions 0.03 % of the range (with the
+    # default tolerance 1e-2, measured with the former bearing connectors: 4.4 %, 5.2 % and 0.06 %, the axle bridges'
+    # 12 Hz yaw swinging out of phase)
     scenario = load_scenario("tram_curve_R50")
     assert scenario.settings.run.newton_tolerance == 1e-3
     s0, s1 = _circle(scenario)
