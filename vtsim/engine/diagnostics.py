@@ -7,7 +7,8 @@ body and its gravity load, every suspension connector and the vehicle object, wh
 parts switched off in turn, and returns the cost of each part as the difference:
 
 * ``force_function``: vtsim's force function, less a trivial one (a callback that returns zeros);
-* ``connectors``: Exudyn's connectors by type (``ConnectorRigidBodySpringDamper``, ...);
+* ``connectors``: Exudyn's connectors by type (``ConnectorRigidBodySpringDamper``: the suspension's rotational
+  components that Exudyn carries);
 * ``callback``: the trivial callback against none (Exudyn's conversion of the coordinates to Python and of the
   forces back, and the call);
 * ``bodies_and_loads``: what is left with all of these off (the bodies' inertia terms, the gravity loads, the
@@ -25,7 +26,7 @@ import exudyn as exu
 import numpy as np
 
 #: Connector types switched off, one after the other, by :func:`right_hand_side_cost`.
-CONNECTOR_TYPES = ("ConnectorRigidBodySpringDamper", "ConnectorCartesianSpringDamper")
+CONNECTOR_TYPES = ("ConnectorRigidBodySpringDamper",)
 
 
 def _best_time(solver, mbs, repeat: int, rounds: int) -> float:

@@ -87,8 +87,8 @@ class EnergyMeter:
         bearing_elastic, bearing_damping = model.bearings.energy(rotation, omega)
         elastic += bearing_elastic
         damping += bearing_damping
-        for obj, k, d, offset, kind in model._connectors:
-            disp, vel = model.connector_motion(obj, kind)
+        for obj, k, d, offset in model._connectors:
+            disp, vel = model.connector_motion(obj)
             disp = disp - offset
             elastic += 0.5 * float(np.sum(k * disp ** 2))
             damping += float(np.sum(d * vel ** 2))

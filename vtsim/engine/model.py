@@ -273,8 +273,8 @@ class VehicleModel:
             self.nodes.append(d["nodeNumber"])
             self.objects.append(d["bodyNumber"])
         ground = None
-        #: (object, stiffness, damping, offset, kind) of each Exudyn connector, for the energy: kind "rigid" (a
-        #: RigidBodySpringDamper, the rotational components of a connection; its translational ones are zero)
+        #: (object, stiffness, damping, offset) of each Exudyn connector, for the energy: a RigidBodySpringDamper of
+        #: the rotational components of a connection (its translational ones zero)
         self._connectors = []
         index = {b.name: i for i, b in enumerate(topology.bodies)}
         # the translational springs and dampers of all connections, in the force function (vtsim.engine.suspension)
@@ -324,7 +324,7 @@ class VehicleModel:
                                                   localPosition1=list(local1), stiffness=np.diag(k_rot),
                                                   damping=np.diag(d_rot), offset=list(offset),
                                                   useIntrinsicFormulation=False, show=False)
-            self._connectors.append((con, k_rot, d_rot, offset, "rigid"))
+            self._connectors.append((con, k_rot, d_rot, offset))
         #: the translational springs and dampers (vtsim.engine.suspension.LinearConnections)
         self.linear = LinearConnections(topology, lin_items, np.reshape(lin_k, (-1, 3)), np.reshape(lin_d, (-1, 3)),
                                         np.reshape(lin_f, (-1, 3)), np.array(lin_global, dtype=bool),
@@ -555,9 +555,9 @@ class VehicleModel:
                     state[name][rotors.slots] = rotors.last[name]
             control.drive_state = state
 
-    def connector_motion(self, obj, kind="rigid"):
+    def connector_motion(self, obj):
         """Displacement and rotation, velocity and angular velocity of an Exudyn connector of the suspension, as its
-        stiffness and damping act: 6 components each in its body0 axes (``kind`` ``"rigid"``, the only one)."""
+        stiffness and damping act: 6 components each, in its body0 axes."""
         out, var = self.mbs.GetObjectOutput, exu.OutputVariableType
         return (np.concatenate([out(obj, var.DisplacementLocal), out(obj, var.Rotation)]),
                 np.concatenate([out(obj, var.VelocityLocal), out(obj, var.AngularVelocityLocal)]))

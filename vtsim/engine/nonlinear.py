@@ -84,7 +84,6 @@ class NonlinearConnections:
         self.b0, self.b1, self.r0, self.r1, self.u0 = attachments(topology, conns, reference_positions, origin)
         #: per connection: its displacement and velocity in global axes instead of body0's
         self.global_axes = np.zeros(m, dtype=bool)
-        self.rows = np.arange(m)
         # One row per nonlinear part: (connection row, component, parameters).
         bumps = [(i, comp, clear, k) for i, c in enumerate(conns) for comp, clear, k in c.bump_stops]
         self.bump_row = np.array([b[0] for b in bumps], dtype=int)
@@ -301,13 +300,13 @@ def _connection_states(position, rotation, velocity, omega, conn_i, conn_f, rot0
     """Per connection: body0's rotation ``rot0`` (identity for ground) and ``kin`` = (arm on body0, arm on body1,
     relative displacement u, relative velocity v), the arms global (m), u and v in body0 axes (m, m/s), or in
     global axes where ``conn_i[j, 2]`` is 1 (``rot0`` then the identity; the arms still turn with the bodies)."""
+    d = np.empty(3)
+    dv = np.empty(3)
     for j in range(conn_i.shape[0]):
         b0, b1 = conn_i[j, 0], conn_i[j, 1]
         for a in range(3):
             for c in range(3):
                 rot0[j, a, c] = rotation[b0, a, c] if b0 >= 0 else (1.0 if a == c else 0.0)
-        d = np.empty(3)
-        dv = np.empty(3)
         for a in range(3):
             arm1 = rotation[b1, a, 0] * conn_f[j, 1, 0] + rotation[b1, a, 1] * conn_f[j, 1, 1] \
                 + rotation[b1, a, 2] * conn_f[j, 1, 2]

@@ -15,7 +15,7 @@ solvers gets ``k g g^T`` and ``d g g^T`` per component (:meth:`NonlinearConnecti
 translational equations of Exudyn's non-intrinsic ``RigidBodySpringDamper``, which carried them before
 (``tests/test_engine_suspension.py`` compares the two). A wheel bearing's translations act in global axes
 instead (isotropic, so the axes do not matter for the stiffness; its static load then stays vertical when the axle
-bridge rolls; :meth:`vtsim.engine.model.VehicleModel._add_wheel_bearing`).
+bridge rolls).
 
 The roll and yaw of the bearing of an independent wheel are here too (:class:`WheelBearings`: a law that holds at
 any spin angle). The other rotational components, where a connection has them (the articulations of a tram's
@@ -28,8 +28,8 @@ import math
 import numpy as np
 
 from vtsim._jit import kernel
-from vtsim.engine.nonlinear import (DAMPER, SPRING, NonlinearConnections, _connection_states, add_direction_block,
-                                    attachments, nonlinear_kernel)
+from vtsim.engine.nonlinear import (CHARACTERISTIC, DAMPER, DAMPER_TABLE, SPRING, NonlinearConnections,
+                                    _connection_states, add_direction_block, attachments, nonlinear_kernel)
 from vtsim.engine.fast_element import rotation_kinds
 
 
@@ -62,15 +62,9 @@ class LinearConnections(NonlinearConnections):
         m = len(conns)
         self.count = m
         self.rotation_kinds = rotation_kinds(topology.bodies)
-        if m:
-            self.b0, self.b1, self.r0, self.r1, self.u0 = attachments(topology, conns, reference_positions, origin)
-        else:
-            self.b0 = self.b1 = np.zeros(0, dtype=int)
-            self.r0 = self.r1 = self.u0 = np.zeros((0, 3))
+        self.b0, self.b1, self.r0, self.r1, self.u0 = attachments(topology, conns, reference_positions, origin)
         self.global_axes = np.asarray(global_axes, dtype=bool).reshape(m)
-        self.rows = np.arange(m)
-        self._by_item = {n: k for k, n in enumerate(self.items)}
-        self._conns = conns
+        self._by_item = {}      # no nonlinear share: linear_part leaves every stiffness and damping as it is
         self.stiffness = np.asarray(stiffness, dtype=float).reshape(m, 3)
         self.damping = np.asarray(damping, dtype=float).reshape(m, 3)
         self.static = np.where(self.stiffness > 0.0, np.asarray(static_forces, dtype=float).reshape(m, 3), 0.0)
@@ -86,9 +80,6 @@ class LinearConnections(NonlinearConnections):
                     rows_i.append((DAMPER, i, comp, 0, 0))
                     rows_f.append((self.damping[i, comp], 0.0))
         self._set_parts(rows_i, rows_f, [], [])
-
-    def linear_part(self, n, stiffness, damping):  # pragma: no cover - the linear parts have no nonlinear share
-        raise TypeError("LinearConnections are the linear parts themselves")
 
     def motion(self, position, rotation, velocity, omega):
         """Displacement ``u`` from the initial state (m) and velocity ``v`` (m/s) of each connection, shapes (m, 3),
@@ -125,7 +116,8 @@ def merged(first, second):
     for s in sets:
         part_i = s._part_i.copy()
         part_i[:, 1] += row0
-        part_i[:, 3] += tab0
+        tabulated = (part_i[:, 0] == CHARACTERISTIC) | (part_i[:, 0] == DAMPER_TABLE)
+        part_i[tabulated, 3] += tab0
         rows_i.extend(part_i.tolist())
         rows_f.extend(s._part_f.tolist())
         tab_x.extend(s._tab_x.tolist())
